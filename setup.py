@@ -1,0 +1,48 @@
+# Copyright 2026 The wpfcbf_ros authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""Build script: ament_python for colcon, and plain setuptools for ``pip install .``."""
+
+from glob import glob
+
+from setuptools import find_packages, setup
+
+PACKAGE = 'wpfcbf_ros'
+
+setup(
+    name=PACKAGE,
+    version='0.1.0',
+    packages=find_packages(exclude=['test', 'test.*', 'bench']),
+    package_data={PACKAGE: ['py.typed']},
+    data_files=[
+        ('share/ament_index/resource_index/packages', [f'resource/{PACKAGE}']),
+        (f'share/{PACKAGE}', ['package.xml']),
+        (f'share/{PACKAGE}/launch', sorted(glob('launch/*.launch.py'))),
+        (f'share/{PACKAGE}/config', sorted(glob('config/*.yaml'))),
+    ],
+    python_requires='>=3.10',
+    install_requires=['setuptools', 'numpy>=1.22', 'scipy>=1.8', 'osqp>=1.0', 'PyYAML>=5.4',
+                      'matplotlib>=3.5'],
+    extras_require={'test': ['pytest>=7', 'hypothesis>=6', 'quadprog>=0.1.11']},
+    zip_safe=True,
+    maintainer='wpfcbf_ros maintainers',
+    maintainer_email='maintainers@wpfcbf-ros.invalid',
+    description='Weighted polar finite-time control barrier functions for unicycle fleets',
+    license='Apache-2.0',
+    entry_points={
+        'console_scripts': [
+            'wpfcbf = wpfcbf_ros.cli.main:main',
+        ],
+    },
+)

@@ -1,0 +1,92 @@
+# Copyright 2026 The wpfcbf_ros authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Constraint rows of the per-robot QP (SPEC §3), one vectorised helper per family.
+
+Every row acts on ``u = (v, omega)`` and reads ``lower <= row . u <= upper``. The virtual point
+moves as ``r_dot = R(phi) L u`` with ``R(phi) L = [[cos phi, -l sin phi], [sin phi, l cos phi]]``,
+so a direction ``d`` gives the row ``d^T R(phi) L = (d . (cos, sin), l d . (-sin, cos))``.
+"""
+
+from typing import Tuple
+
+import numpy as np
+
+__all__ = ['WALL_NORMALS', 'actuator_rows', 'fcbf_row', 'safety_rows', 'wall_rows']
+
+#: Outward normals of the walls x <= xmax, x >= xmin, y <= ymax, y >= ymin.
+WALL_NORMALS = np.array([[1.0, 0.0], [-1.0, 0.0], [0.0, 1.0], [0.0, -1.0]])
+
+#: Actuator limits are kept this fraction inside the nominal limit (SPEC §5: the Robotarium warns
+#: on a wheel speed exactly on its limit in floating point).
+ACTUATOR_MARGIN = 1e-6
+
+
+def _through_nid(directions: np.ndarray, phi: float, l: float) -> np.ndarray:  # noqa: E741
+    """Rows ``d^T R(phi) L`` for directions d of shape (m, 2)."""
+    c, s = np.cos(phi), np.sin(phi)
+    return np.stack((directions[:, 0] * c + directions[:, 1] * s,
+                     l * (directions[:, 1] * c - directions[:, 0] * s)), axis=-1)
+
+
+def fcbf_row(lie: np.ndarray, upsilon: float, gamma: float,
+             rho: float) -> Tuple[np.ndarray, float]:
+    """FCBF condition (eq. 5, 15): ``L_g Upsilon . u >= -gamma sign(U) |U|^rho``."""
+    return lie, float(-gamma * np.sign(upsilon) * abs(upsilon) ** rho)
+
+
+def safety_rows(r: np.ndarray, phi: float, others: np.ndarray, l: float,  # noqa: E741
+                distance: float, gamma: float) -> Tuple[np.ndarray, np.ndarray]:
+    """
+    Pairwise certificates, each neighbour sharing half the effort.
+
+    ``2 (r_i - r_j)^T R(phi_i) L u >= -(gamma / 2) (|r_i - r_j|^2 - distance^2)`` for the
+    neighbours' virtual points ``others`` (m, 2).
+    """
+    diff = r[None, :] - others
+    h = np.einsum('ij,ij->i', diff, diff) - distance**2
+    return 2.0 * _through_nid(diff, phi, l), -0.5 * gamma * h
+
+
+def wall_rows(r: np.ndarray, phi: float, l: float, bounds: np.ndarray,  # noqa: E741
+              margin: float, gamma: float) -> Tuple[np.ndarray, np.ndarray]:
+    """
+    Arena walls: ``-n^T R(phi) L u >= -gamma (b - margin - n^T r)`` for the four walls.
+
+    ``bounds`` is (xmin, xmax, ymin, ymax); wall offsets are ``b = (xmax, -xmin, ymax, -ymin)``.
+    """
+    offsets = np.array([bounds[1], -bounds[0], bounds[3], -bounds[2]])
+    h = offsets - margin - WALL_NORMALS @ r
+    return -_through_nid(WALL_NORMALS, phi, l), -gamma * h
+
+
+def actuator_rows(model: str, max_linear_speed: float, base_length: float,
+                  max_angular_speed: float) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """
+    Actuator limits as two two-sided rows ``lower <= row . u <= upper``.
+
+    ``wheel``: ``|v| + (b/2) |omega| <= v_max``, i.e. both wheels' linear speeds
+    ``v -/+ (b/2) omega`` within ``[-v_max, v_max]``. ``box``: ``|v| <= v_max`` and
+    ``|omega| <= omega_max``. Limits are kept ``ACTUATOR_MARGIN`` inside (SPEC §5).
+    """
+    shrink = 1.0 - ACTUATOR_MARGIN
+    if model == 'wheel':
+        half = 0.5 * base_length
+        rows = np.array([[1.0, -half], [1.0, half]])
+        upper = np.full(2, shrink * max_linear_speed)
+    else:
+        rows = np.eye(2)
+        upper = np.array([shrink * max_linear_speed, shrink * max_angular_speed])
+    return rows, -upper, upper

@@ -1,0 +1,193 @@
+# Copyright 2026 The wpfcbf_ros authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""Section IV of the paper: heading bound, domain D, bounds on mu, the singular set."""
+
+import math
+from typing import Dict, NamedTuple, Tuple
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from wpfcbf_ros.core.angles import wrap_angle
+from wpfcbf_ros.core.barrier import virtual_point, WeightedPolarBarrier
+from wpfcbf_ros.errors import ParameterError
+
+__all__ = [
+    'DomainSampling',
+    'SingularTest',
+    'heading_bound',
+    'lemma1_singular_state',
+    'mu_bounds',
+    'sample_domain',
+    'singular_residual',
+]
+
+#: Safety factor below the strict bound of eq. 14 used for mu_safe.
+MU_SAFE_FRACTION = 0.999
+
+
+def heading_bound(sigma3: float, mu: float, p: int) -> float:
+    """
+    Bound on the final heading error, ``sigma3 / mu^(1/p)`` (Prop. 2 and Prop. 3).
+
+    Parameters
+    ----------
+    sigma3 : float
+        Heading scale of the barrier, rad.
+    mu : float
+        Weight of the heading term (``mu`` of eq. 10, ``mu2`` of eq. 16), positive.
+    p : int
+        Exponent of the barrier.
+
+    """
+    if not mu > 0.0:
+        raise ParameterError('mu', f'expected > 0, got {mu!r}')
+    return float(sigma3) / float(mu) ** (1.0 / p)
+
+
+class DomainSampling(NamedTuple):
+    """Points of the band D = {|kappa| - eps2 <= Omega(r) <= |kappa| + eps1} (Theorem 1)."""
+
+    rx: np.ndarray
+    ry: np.ndarray
+    levels: int
+    angles: int
+
+
+def _check_domain(barrier: WeightedPolarBarrier, eps1: float, eps2: float) -> None:
+    k = barrier.abs_kappa
+    if not eps1 > 0.0:
+        raise ParameterError('eps1', f'expected > 0, got {eps1!r}')
+    if not 0.0 < eps2 < k:
+        raise ParameterError('eps2', f'expected in (0, |kappa|) = (0, {k}), got {eps2!r}')
+    # Omega >= max(|a|, |b|): below min(pi / sigma1, 1 / sigma2) the band avoids the cut of
+    # theta_G (behind the polar centre) and the polar centre itself, so Omega is C^1 on D.
+    limit = min(math.pi / barrier.sigma1, 1.0 / barrier.sigma2)
+    if k + eps1 >= limit:
+        raise ParameterError('eps1', f'expected |kappa| + eps1 < min(pi/sigma1, 1/sigma2) = '
+                                     f'{limit:.6g} so that D avoids the polar centre and the '
+                                     f'angular cut, got {k + eps1:.6g}')
+
+
+def sample_domain(barrier: WeightedPolarBarrier, eps1: float, eps2: float, levels: int = 256,
+                  angles: int = 4096) -> DomainSampling:
+    """
+    Sample the band D on a grid of Omega levels times angles on the unit p-circle.
+
+    The band is parametrised in the polar terms (a, b) = w (cos t, sin t) / ||(cos t, sin t)||_p
+    with ``w`` in ``[|kappa| - eps2, |kappa| + eps1]`` and mapped back to r, so every sample
+    lies exactly in D.
+    """
+    _check_domain(barrier, eps1, eps2)
+    k = barrier.abs_kappa
+    w = np.linspace(k - eps2, k + eps1, levels)[:, None]
+    t = np.linspace(-math.pi, math.pi, angles, endpoint=False)[None, :]
+    ct, st = np.cos(t), np.sin(t)
+    unit = (np.abs(ct) ** barrier.p + np.abs(st) ** barrier.p) ** (1.0 / barrier.p)
+    a = w * ct / unit
+    b = w * st / unit
+    radius = 1.0 + barrier.sigma2 * a
+    theta = barrier.theta0 + barrier.sigma1 * b
+    sgn = math.copysign(1.0, barrier.kappa)
+    rx = radius * np.cos(theta) / k
+    ry = (sgn * radius * np.sin(theta) - 1.0) / barrier.kappa
+    return DomainSampling(rx.ravel(), ry.ravel(), levels, angles)
+
+
+def mu_bounds(barrier: WeightedPolarBarrier, l: float, eps1: float, eps2: float,  # noqa: E741
+              beta: float, levels: int = 256, angles: int = 4096) -> Dict[str, float]:
+    """
+    Bounds on the heading weight mu of Theorem 1 and Lemma 3, and the safe weight of eq. 14.
+
+    Returns
+    -------
+    dict
+        ``mu_hat_max = delta_bar sigma3^p / (2 pi)^p``, ``delta_bar = 1 - ((|k| - eps2)/|k|)^p``;
+        ``K = min_D |grad Omega|`` (sampled on ``levels x angles`` points of D, see
+        :func:`sample_domain`); ``omega_min = |k| - eps2``;
+        ``mu_star = K l sigma3^p omega_min^(p-1) / (beta |k|^p (2 pi)^(p-1))``;
+        ``mu_safe = 0.999 min(mu_star, mu_hat_max)``, strictly below the bound of eq. 14;
+        and ``delta_bar``, ``levels``, ``angles``.
+
+    """
+    if not l > 0.0:
+        raise ParameterError('nid.l', f'expected > 0, got {l!r}')
+    if not beta > 1.0:
+        raise ParameterError('beta', f'expected > 1, got {beta!r}')
+    sampling = sample_domain(barrier, eps1, eps2, levels, angles)
+    grad = barrier.omega_gradient(sampling.rx, sampling.ry)
+    gradient_floor = float(np.min(np.hypot(grad[:, 0], grad[:, 1])))
+    p, k, s3 = barrier.p, barrier.abs_kappa, barrier.sigma3
+    two_pi = 2.0 * math.pi
+    delta_bar = 1.0 - ((k - eps2) / k) ** p
+    mu_hat_max = delta_bar * s3**p / two_pi**p
+    omega_min = k - eps2
+    mu_star = gradient_floor * l * s3**p * omega_min ** (p - 1) / (beta * k**p * two_pi ** (p - 1))
+    return {
+        'mu_hat_max': mu_hat_max,
+        'mu_star': mu_star,
+        'mu_safe': MU_SAFE_FRACTION * min(mu_star, mu_hat_max),
+        'K': gradient_floor,
+        'omega_min': omega_min,
+        'delta_bar': delta_bar,
+        'levels': levels,
+        'angles': angles,
+    }
+
+
+class SingularTest(NamedTuple):
+    """|L_g Upsilon| at a state and the residual of eq. 11 (zero exactly on the singular set)."""
+
+    lie_norm: np.ndarray
+    residual: np.ndarray
+
+
+def singular_residual(barrier: WeightedPolarBarrier, x: ArrayLike, y: ArrayLike, phi: ArrayLike,
+                      phi_term: ArrayLike, l: float) -> SingularTest:  # noqa: E741
+    """
+    Evaluate the singular-set condition of Lemma 2 at robot states (x, y, phi).
+
+    ``residual = grad Omega(r) + Psi(phi) R(phi) e2 / (mu1 l Omega(r)^(p-1))`` with
+    ``Psi = mu2 |k|^p wrap(phi - phi_term)^(p-1) / sigma3^p`` (eq. 11; the paper's mu1 = 1).
+    L_g Upsilon vanishes iff the residual does (for ``l > 0``, ``mu1 > 0``, Omega > 0).
+    The norm of the residual is returned, shape of the broadcast inputs.
+    """
+    rx, ry = virtual_point(x, y, phi, l)
+    state = barrier.evaluate(rx, ry, phi, phi_term, l)
+    lie_norm = np.hypot(state.lie[..., 0], state.lie[..., 1])
+    grad = barrier.omega_gradient(rx, ry)
+    omega = barrier.omega(rx, ry)
+    p = barrier.p
+    psi = (barrier.mu2 * barrier.abs_kappa**p * wrap_angle(np.asarray(phi) - phi_term) ** (p - 1)
+           / barrier.sigma3**p)
+    with np.errstate(divide='ignore', invalid='ignore'):
+        scale = psi / (barrier.mu1 * l * omega ** (p - 1))
+    phi = np.asarray(phi, dtype=float)
+    res = grad + scale[..., None] * np.stack((-np.sin(phi), np.cos(phi)), axis=-1)
+    return SingularTest(lie_norm, np.hypot(res[..., 0], res[..., 1]))
+
+
+def lemma1_singular_state(barrier: WeightedPolarBarrier, x: float,
+                          y: float) -> Tuple[float, float, float, float]:
+    """
+    Lemma 1's counter-example: a state that is singular for every mu when ``l = 0``.
+
+    Heading along the level set through (x, y) (orthogonal to grad Omega) and equal to the target
+    heading: then ``dU/dphi = 0`` and ``dU/dr . (cos phi, sin phi) = 0``, so L_g Upsilon = 0 for
+    the original dynamics (1)-(3), whatever mu. Returns ``(x, y, phi, phi_term)``.
+    """
+    grad = barrier.omega_gradient(x, y)
+    phi = float(wrap_angle(math.atan2(float(grad[1]), float(grad[0])) + math.pi / 2.0))
+    return (float(x), float(y), phi, phi)

@@ -1,0 +1,194 @@
+# Copyright 2026 The wpfcbf_ros authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The one table of parameters (SPEC §7): names, types, defaults, ranges and descriptions.
+
+The ROS declarations, the YAML checks, the CLI's configuration and the README's parameter table
+are all derived from these tables, so they cannot drift apart.
+"""
+
+from dataclasses import dataclass
+import math
+from typing import Any, Dict, Optional, Tuple
+
+__all__ = ['CONTROLLER', 'NODE_SCHEMAS', 'SIMULATOR', 'SUPERVISOR', 'ParamSpec']
+
+#: ROS parameter types used here (rcl_interfaces/ParameterType names, lower case).
+TYPES = ('bool', 'integer', 'double', 'string', 'double_array', 'string_array')
+
+
+@dataclass(frozen=True)
+class ParamSpec:
+    """
+    One parameter: its ROS type, default, admissible values and description.
+
+    ``minimum`` / ``maximum`` bound numbers (``exclusive_*`` makes a bound strict), ``choices``
+    restricts strings, ``length`` fixes the length of an array, ``nonzero`` rejects 0 and
+    ``even`` requires an even integer.
+    """
+
+    name: str
+    type: str
+    default: Any
+    description: str
+    minimum: Optional[float] = None
+    maximum: Optional[float] = None
+    exclusive_minimum: bool = False
+    exclusive_maximum: bool = False
+    choices: Optional[Tuple[str, ...]] = None
+    length: Optional[int] = None
+    nonzero: bool = False
+    even: bool = False
+
+    def rule(self) -> str:
+        """Human-readable admissible values, for error messages and the README."""
+        parts = []
+        if self.minimum is not None:
+            parts.append(('> ' if self.exclusive_minimum else '>= ') + f'{self.minimum:g}')
+        if self.maximum is not None:
+            parts.append(('< ' if self.exclusive_maximum else '<= ') + f'{self.maximum:g}')
+        if self.nonzero:
+            parts.append('non-zero')
+        if self.even:
+            parts.append('even')
+        if self.choices:
+            parts.append('one of ' + '|'.join(self.choices))
+        if self.length is not None:
+            parts.append(f'{self.length} values')
+        return ', '.join(parts)
+
+
+def _table(*specs: ParamSpec) -> Dict[str, ParamSpec]:
+    return {s.name: s for s in specs}
+
+
+BARRIER = _table(
+    ParamSpec('barrier.kappa', 'double', 1.22,
+              'curvature kappa of the bent rectangle; polar centre at (0, -1/kappa)',
+              nonzero=True),
+    ParamSpec('barrier.sigma1', 'double', 0.7, 'angular scale sigma1 (rad)',
+              minimum=0.0, exclusive_minimum=True),
+    ParamSpec('barrier.sigma2', 'double', 0.2, 'radial scale sigma2',
+              minimum=0.0, exclusive_minimum=True),
+    ParamSpec('barrier.sigma3', 'double', math.pi / 20.0, 'heading scale sigma3 (rad)',
+              minimum=0.0, exclusive_minimum=True),
+    ParamSpec('barrier.p', 'integer', 4, 'even exponent p of the Lp function', minimum=2,
+              even=True),
+    ParamSpec('barrier.mu1', 'double', 1.0, 'weight mu1 of the position terms (eq. 16)',
+              minimum=0.0),
+    ParamSpec('barrier.mu2', 'double', 100.0, 'weight mu2 of the heading term (eq. 16)',
+              minimum=0.0, exclusive_minimum=True),
+    ParamSpec('nid.l', 'double', 0.05, 'distance l of the virtual point ahead of the centre (m)',
+              minimum=0.0, exclusive_minimum=True),
+)
+
+ACTUATOR = _table(
+    ParamSpec('actuator.model', 'string', 'wheel',
+              'actuator limits: wheel (|v| + b/2 |omega| <= v_max) or box',
+              choices=('wheel', 'box')),
+    ParamSpec('actuator.max_linear_speed', 'double', 0.2, 'maximum linear (wheel) speed (m/s)',
+              minimum=0.0, exclusive_minimum=True),
+    ParamSpec('actuator.base_length', 'double', 0.11, 'wheel base b (m)',
+              minimum=0.0, exclusive_minimum=True),
+    ParamSpec('actuator.max_angular_speed', 'double', 3.64,
+              'maximum angular speed for the box model (rad/s)',
+              minimum=0.0, exclusive_minimum=True),
+)
+
+ARENA = _table(
+    ParamSpec('arena.enabled', 'bool', True, 'keep the robots inside the arena walls'),
+    ParamSpec('arena.bounds', 'double_array', (-1.6, 1.6, -1.0, 1.0),
+              'arena box xmin, xmax, ymin, ymax (m)', length=4),
+    ParamSpec('arena.margin', 'double', 0.1, 'distance kept from the walls (m)', minimum=0.0),
+    ParamSpec('arena.gamma', 'double', 2.0, 'class-K gain of the wall certificates (1/s)',
+              minimum=0.0, exclusive_minimum=True),
+)
+
+CONTROLLER = _table(
+    ParamSpec('robot_name', 'string', '', 'this robot (empty: the node namespace)'),
+    ParamSpec('neighbours', 'string_array', (), 'robots whose odometry is avoided'),
+    ParamSpec('rate_hz', 'double', 30.0, 'control rate (Hz)', minimum=0.0,
+              exclusive_minimum=True),
+    *BARRIER.values(),
+    ParamSpec('fcbf.gamma', 'double', 1.0, 'gain gamma of the FCBF condition (eq. 5)',
+              minimum=0.0, exclusive_minimum=True),
+    ParamSpec('fcbf.rho', 'double', 0.5, 'exponent rho of the FCBF condition, in [0, 1)',
+              minimum=0.0, maximum=1.0, exclusive_maximum=True),
+    ParamSpec('heading.mode', 'string', 'gradient',
+              'target heading: gradient (outward normal of Omega) or fixed',
+              choices=('gradient', 'fixed')),
+    ParamSpec('heading.phi_term', 'double', 0.0, 'target heading in mode fixed (rad)',
+              minimum=-math.pi, maximum=math.pi),
+    ParamSpec('safety.distance', 'double', 0.2, 'safety distance between virtual points (m)',
+              minimum=0.0, exclusive_minimum=True),
+    ParamSpec('safety.gamma', 'double', 2.0, 'class-K gain of the pairwise certificates (1/s)',
+              minimum=0.0, exclusive_minimum=True),
+    ParamSpec('safety.neighbour_radius', 'double', 1.0,
+              'neighbours farther than this are not constrained (m)',
+              minimum=0.0, exclusive_minimum=True),
+    *ARENA.values(),
+    *ACTUATOR.values(),
+    ParamSpec('stage', 'string', 'nominal', 'Algorithm 1 stage, set by the supervisor',
+              choices=('nominal', 'stage1', 'stage2', 'converged')),
+    ParamSpec('deadlock.delta', 'double', 1e-3, 'singular-set threshold on |L_g Upsilon|',
+              minimum=0.0, exclusive_minimum=True),
+    ParamSpec('odom_timeout', 'double', 0.5, 'own odometry older than this stops the robot (s)',
+              minimum=0.0, exclusive_minimum=True),
+    ParamSpec('cmd_vel_stamped', 'bool', False, 'publish geometry_msgs/TwistStamped'),
+)
+
+SIMULATOR = _table(
+    ParamSpec('robots', 'string_array', (), 'simulated robots (namespaces)'),
+    ParamSpec('initial_poses', 'double_array', (), 'x, y, phi of each robot, flat (m, rad)'),
+    ParamSpec('dt', 'double', 0.033, 'integration step (s)', minimum=0.0,
+              exclusive_minimum=True),
+    ParamSpec('real_time_factor', 'double', 1.0, 'simulated seconds per wall-clock second',
+              minimum=0.0, exclusive_minimum=True),
+    ParamSpec('cmd_timeout', 'double', 0.5, 'a robot whose last command is older stops (s)',
+              minimum=0.0, exclusive_minimum=True),
+    *ACTUATOR.values(),
+    *ARENA.values(),
+    ParamSpec('collision.distance', 'double', 0.135,
+              'collision when collision centres are closer than this (m)',
+              minimum=0.0, exclusive_minimum=True),
+    ParamSpec('collision.offset', 'double', 0.025,
+              'collision centre ahead of the robot centre (m)', minimum=0.0),
+)
+
+SUPERVISOR = _table(
+    ParamSpec('robots', 'string_array', (), 'robots run through Algorithm 1'),
+    ParamSpec('rate_hz', 'double', 10.0, 'supervision rate (Hz)', minimum=0.0,
+              exclusive_minimum=True),
+    ParamSpec('mu_large', 'double', 100.0, 'heading weight mu_large of nominal and stage 2',
+              minimum=0.0, exclusive_minimum=True),
+    ParamSpec('mu_safe', 'double', 0.0, 'stage-1 heading weight; <= 0 computes it from eq. 14'),
+    ParamSpec('eps1', 'double', 3.0, 'outer width of the domain D (Theorem 1)', minimum=0.0,
+              exclusive_minimum=True),
+    ParamSpec('eps2', 'double', 0.5, 'inner width of the domain D, in (0, |kappa|)',
+              minimum=0.0, exclusive_minimum=True),
+    ParamSpec('beta', 'double', 2.0, 'margin beta > 1 of Lemma 3', minimum=1.0,
+              exclusive_minimum=True),
+    ParamSpec('deadlock.delta', 'double', 1e-3, 'singular-set threshold on |L_g Upsilon|',
+              minimum=0.0, exclusive_minimum=True),
+    ParamSpec('shutdown_on_converged', 'bool', False, 'exit once every robot has converged'),
+    *BARRIER.values(),
+)
+
+#: Node name -> its parameter table.
+NODE_SCHEMAS: Dict[str, Dict[str, ParamSpec]] = {
+    'controller': CONTROLLER,
+    'unicycle_sim': SIMULATOR,
+    'supervisor': SUPERVISOR,
+}
