@@ -26,6 +26,11 @@ PACKAGE_ROOT = Path(__file__).resolve().parents[1]
 DEBIAN_DIST_PACKAGES = '/usr/lib/python3/dist-packages'
 
 
+def package_paths(*names: str):
+    """Return the existing files and folders of the package root among ``names``."""
+    return [str(PACKAGE_ROOT / n) for n in names if (PACKAGE_ROOT / n).exists()]
+
+
 def import_ament(module: str):
     """
     Import an ament linter module, looking in Debian's dist-packages as a last resort.

@@ -16,13 +16,12 @@
 
 import pytest
 
-from ament_support import import_ament, PACKAGE_ROOT
+from ament_support import import_ament, package_paths
 
 
 @pytest.mark.copyright
 @pytest.mark.linter
 def test_copyright():
     main = import_ament('ament_copyright.main')
-    paths = [str(PACKAGE_ROOT / d) for d in ('wpfcbf_ros', 'launch', 'test', 'bench')]
-    rc = main.main(argv=[*paths, str(PACKAGE_ROOT / 'setup.py')])
+    rc = main.main(argv=package_paths('wpfcbf_ros', 'launch', 'test', 'bench', 'setup.py'))
     assert rc == 0, 'Found errors'

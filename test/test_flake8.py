@@ -16,13 +16,13 @@
 
 import pytest
 
-from ament_support import import_ament, PACKAGE_ROOT
+from ament_support import import_ament, package_paths
 
 
 @pytest.mark.flake8
 @pytest.mark.linter
 def test_flake8():
     main = import_ament('ament_flake8.main')
-    paths = [str(PACKAGE_ROOT / d) for d in ('wpfcbf_ros', 'launch', 'test', 'bench')]
-    rc, errors = main.main_with_errors(argv=[*paths, str(PACKAGE_ROOT / 'setup.py')])
+    paths = package_paths('wpfcbf_ros', 'launch', 'test', 'bench', 'setup.py')
+    rc, errors = main.main_with_errors(argv=paths)
     assert rc == 0, f'Found {len(errors)} code style errors / warnings:\n' + '\n'.join(errors)

@@ -16,12 +16,12 @@
 
 import pytest
 
-from ament_support import import_ament, PACKAGE_ROOT
+from ament_support import import_ament, package_paths
 
 
 @pytest.mark.linter
 @pytest.mark.pep257
 def test_pep257():
     main = import_ament('ament_pep257.main')
-    rc = main.main(argv=[str(PACKAGE_ROOT / d) for d in ('wpfcbf_ros', 'launch', 'test')])
+    rc = main.main(argv=package_paths('wpfcbf_ros', 'launch', 'test'))
     assert rc == 0, 'Found code style errors / warnings'

@@ -41,11 +41,11 @@ def min_norm_2d(g: np.ndarray, h: np.ndarray, tol: float = 1e-9) -> Optional[np.
     """
     Return the optimum of ``min |u|^2 s.t. g u >= h`` (g: (m, 2)), or None if infeasible.
 
-    Rows with ``|g_k| = 0`` only test feasibility. A candidate is feasible when every row holds
-    to ``tol`` (absolute, scaled by the row norm).
+    Rows with ``|g_k| <= 1e-12`` only test feasibility. A candidate is feasible when every row
+    holds to ``tol`` (absolute, scaled by the row norm).
     """
     norms = np.hypot(g[:, 0], g[:, 1])
-    live = norms > 0.0
+    live = norms > 1e-12
     if np.any(~live & (h > tol)):
         return None
     g, h, norms = g[live], h[live], norms[live]
