@@ -1,0 +1,257 @@
+# Copyright 2026 The wpfcbf_ros authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""The fleet: simulator rules, Algorithm 1, the bus, configuration files and the case study."""
+
+import csv
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from wpfcbf_ros import ParameterError, WeightedPolarBarrier
+from wpfcbf_ros.cli.main import main as wpfcbf
+from wpfcbf_ros.core.analysis import mu_bounds
+from wpfcbf_ros.fleet.algorithm1 import Algorithm1, resolve_mu_safe
+from wpfcbf_ros.fleet.config import load_fleet_config
+from wpfcbf_ros.fleet.metrics import fleet_metrics
+from wpfcbf_ros.fleet.run import perturbed, run_fleet
+from wpfcbf_ros.fleet.simulator import UnicycleFleet
+from wpfcbf_ros.nodes import ControllerLogic, InProcessBus, SupervisorLogic
+from wpfcbf_ros.nodes.messages import ControllerStatus, Odometry
+from wpfcbf_ros.nodes.topics import cmd_vel_topic, odom_topic, parameter_topic, status_topic
+from wpfcbf_ros.params.schema import SUPERVISOR
+from wpfcbf_ros.params.validate import validate_parameters
+
+CONFIG = Path(__file__).resolve().parents[1] / 'config' / 'case_study.yaml'
+
+
+def fleet(poses, **params):
+    names = [f'r{i}' for i in range(len(poses))]
+    return UnicycleFleet({'robots': names, 'initial_poses': [v for p in poses for v in p],
+                          **params})
+
+
+# -- simulator --------------------------------------------------------------------------------
+def test_forward_euler_and_heading_wrap():
+    f = fleet([(0.0, 0.0, math.pi - 0.01)])
+    f.set_command(0, 0.1, 1.0, 0.0)
+    f.step()
+    assert f.poses[0, 0] == pytest.approx(0.1 * math.cos(math.pi - 0.01) * 0.033)
+    assert f.poses[0, 2] == pytest.approx(math.pi - 0.01 + 0.033 - 2 * math.pi)
+
+
+def test_wheel_saturation_keeps_the_turn_ratio():
+    f = fleet([(0.0, 0.0, 0.0)])
+    f.set_command(0, 0.3, 3.0, 0.0)
+    report = f.step()
+    assert report.saturated == (0,)
+    v, w = f.applied[0]
+    assert abs(v) + 0.055 * abs(w) == pytest.approx(0.2)
+    assert w / v == pytest.approx(10.0)
+
+
+def test_command_timeout_stops_the_robot():
+    f = fleet([(0.0, 0.0, 0.0)], cmd_timeout=0.1)
+    f.set_command(0, 0.1, 0.0, 0.0)
+    for _ in range(4):      # command ages 0, 0.033, 0.066, 0.099 s at the start of each step
+        assert f.step().timed_out == ()
+    x = f.poses[0, 0]
+    report = f.step()
+    assert report.timed_out == (0,) and f.poses[0, 0] == x
+
+
+def test_collision_detected_between_collision_centres():
+    # centres 0.18 apart, collision centres 0.025 ahead facing each other: 0.13 < 0.135
+    f = fleet([(0.0, 0.0, 0.0), (0.18, 0.0, math.pi)])
+    report = f.step()
+    assert report.collisions == ((0, 1),)
+    assert report.min_pair_distance == pytest.approx(0.13)
+    assert fleet([(0.0, 0.0, math.pi), (0.18, 0.0, 0.0)]).step().collisions == ()
+
+
+def test_wall_violation_detected():
+    f = fleet([(1.59, 0.0, 0.0), (0.0, 0.0, 0.0)])
+    f.set_command(0, 0.2, 0.0, 0.0)
+    assert f.step().wall_violations == ()
+    assert f.step().wall_violations == (0,)
+    assert fleet([(1.7, 0.0, 0.0)], **{'arena.enabled': False}).step().wall_violations == ()
+
+
+def test_non_finite_command_is_not_applied():
+    f = fleet([(0.0, 0.0, 0.0)])
+    f.set_command(0, math.nan, 0.0, 0.0)
+    f.step()
+    assert np.all(np.isfinite(f.poses)) and f.poses[0, 0] == 0.0
+
+
+# -- Algorithm 1 ------------------------------------------------------------------------------
+def test_algorithm1_singular_branch_and_weights():
+    a = Algorithm1(['r'], mu_large=100.0, mu_safe=1e-8, delta=1e-3)
+    assert a.report('r', 'nominal', -1.0, 0.5, 0.1) is None
+    s1 = a.report('r', 'nominal', -1.0, 1e-4, 0.2)
+    assert (s1.stage, s1.mu1, s1.mu2) == ('stage1', 1.0, 1e-8)
+    assert a.report('r', 'nominal', 1.0, 1.0, 0.3) is None     # stale report: old stage
+    assert a.report('r', 'stage1', -0.5, 1e-5, 0.4) is None    # stage1 ignores delta
+    s2 = a.report('r', 'stage1', 0.0, 1.0, 0.5)
+    assert (s2.stage, s2.mu1, s2.mu2) == ('stage2', 0.0, 100.0)
+    done = a.report('r', 'stage2', 0.01, 1.0, 0.6)
+    assert done.stage == 'converged' and (done.mu1, done.mu2) == (0.0, 100.0)
+    assert a.all_converged
+    assert [s for _, s in a.history('r')] == ['nominal', 'stage1', 'stage2', 'converged']
+    assert done.parameters() == {'stage': 'converged', 'barrier.mu1': 0.0, 'barrier.mu2': 100.0}
+
+
+def test_mu_safe_from_eq14_when_not_given():
+    params = validate_parameters(SUPERVISOR, {'mu_safe': 0.0})
+    b = WeightedPolarBarrier(kappa=1.22, sigma1=0.7, sigma2=0.2, sigma3=math.pi / 20)
+    assert resolve_mu_safe(params) == pytest.approx(mu_bounds(b, 0.05, 3.0, 0.5, 2.0)['mu_safe'])
+    assert resolve_mu_safe(dict(params, mu_safe=0.5)) == 0.5
+
+
+def test_singular_state_drives_nominal_stage1_stage2_converged_through_the_controllers():
+    """Force |L_g U| < delta in nominal, then run the supervisor and a controller on the bus."""
+    bus = InProcessBus()
+    delta = 1e9      # every state is "singular": the nominal report triggers the branch
+    sup = SupervisorLogic({'robots': ['r'], 'deadlock.delta': delta})
+    ctl = ControllerLogic({'robot_name': 'r', 'arena.enabled': False})
+    seen = []
+    bus.add(sup)
+    bus.add(ctl)
+    bus.subscribe(status_topic('r'), lambda msg, now: seen.append(msg) or [])
+    bus.subscribe(parameter_topic('r'), lambda msg, now: [])
+    pose = [0.6, 0.5, 0.0]
+
+    def integrate(msg, now):
+        pose[0] += msg.v * math.cos(pose[2]) * 0.033
+        pose[1] += msg.v * math.sin(pose[2]) * 0.033
+        pose[2] += msg.omega * 0.033
+        return [(odom_topic('r'), Odometry(now, *pose))]
+    bus.subscribe(cmd_vel_topic('r'), integrate)
+    bus.publish(odom_topic('r'), Odometry(0.0, *pose))
+    bus.run_until(60.0, stop=lambda: sup.done)
+    stages = [s for _, s in sup.algorithm.history('r')]
+    assert stages == ['nominal', 'stage1', 'stage2', 'converged']
+    assert {m.stage for m in seen} >= {'nominal', 'stage1', 'stage2'}
+    p = ctl.params
+    assert (p['stage'], p['barrier.mu1'], p['barrier.mu2']) == ('converged', 0.0, 100.0)
+    mu_safe = sup.algorithm.mu_safe
+    assert 0 < mu_safe < 1e-6
+
+
+def test_supervisor_ignores_stopped_reports():
+    sup = SupervisorLogic({'robots': ['r']})
+    msg = ControllerStatus(0.0, 'r', 'nominal', 0.0, 0.0, 'stopped', 0.0, 0.0, 0.0, 'no odom')
+    assert sup.status_callback(msg, 0.0) == [] and sup.algorithm.stage('r') == 'nominal'
+
+
+# -- controller node logic ----------------------------------------------------------------------
+def test_controller_logic_stops_on_stale_or_missing_odometry():
+    ctl = ControllerLogic({'robot_name': 'r', 'odom_timeout': 0.5})
+    out = dict(ctl.timer_callback(0.0))
+    assert out[cmd_vel_topic('r')].v == 0.0 and 'no odometry' in out[status_topic('r')].reason
+    ctl.odom_callback(Odometry(0.0, 0.6, 0.5, 0.0), 1.0)
+    assert dict(ctl.timer_callback(1.2))[status_topic('r')].qp_status != 'stopped'
+    out = dict(ctl.timer_callback(1.6))
+    status = out[status_topic('r')]
+    assert status.qp_status == 'stopped' and 'stale' in status.reason
+    assert (out[cmd_vel_topic('r')].v, out[cmd_vel_topic('r')].omega) == (0.0, 0.0)
+
+
+def test_controller_logic_rejects_bad_parameters_and_keeps_the_old_ones():
+    ctl = ControllerLogic({'robot_name': 'r'})
+    result = ctl.set_parameters({'barrier.mu2': 5.0, 'fcbf.rho': 1.5})
+    assert not result.successful and 'fcbf.rho' in result.reason
+    assert ctl.params['barrier.mu2'] == 100.0
+    with pytest.raises(ParameterError, match='robot_name'):
+        ControllerLogic({})
+
+
+# -- configuration files ------------------------------------------------------------------------
+@pytest.mark.parametrize('extra, match', [
+    ('/**/controller:\n  ros__parameters:\n    fcbf.gama: 1.0\n', r'^fcbf.gama: unknown'),
+    ('/supervisor:\n  ros__parameters:\n    beta: 2\n', r'^beta: expected a double'),
+    ('/unicycle_sim:\n  ros__parameters:\n    dt: -0.1\n', r'^dt: expected > 0'),
+    ('barrier.p: 4|barrier.p: 3', r'^barrier.p: expected .*even'),
+    ('nid.l: 0.05|nid.l: 0.05\n    colour: red', r'^colour: unknown parameter: no node'),
+    ('/robot_2/controller:\n  ros__parameters:\n    heading.mode: up\n', r'^heading.mode: '),
+])
+def test_bad_config_is_an_error_naming_the_key(tmp_path, extra, match):
+    text = CONFIG.read_text()
+    if '|' in extra:
+        old, new = extra.split('|')
+        assert old in text
+        text = text.replace(old, new, 1)
+    else:
+        text = text + '\n' + extra
+    path = tmp_path / 'bad.yaml'
+    path.write_text(text)
+    with pytest.raises(ParameterError, match=match):
+        load_fleet_config(path)
+
+
+def test_cli_reports_a_bad_config_and_exits_2(tmp_path, capsys):
+    path = tmp_path / 'bad.yaml'
+    path.write_text(CONFIG.read_text().replace('fcbf.gamma: 1.0', 'fcbf.gamma: 1'))
+    assert wpfcbf(['case-study', '--params', str(path), '--out', str(tmp_path)]) == 2
+    assert 'fcbf.gamma: expected a double' in capsys.readouterr().err
+
+
+def test_a_fully_qualified_block_wins(tmp_path):
+    path = tmp_path / 'p.yaml'
+    path.write_text(CONFIG.read_text() +
+                    '\n/robot_3/controller:\n  ros__parameters:\n    fcbf.gamma: 2.5\n')
+    config = load_fleet_config(path)
+    assert config.controllers['robot_3']['fcbf.gamma'] == 2.5
+    assert config.controllers['robot_2']['fcbf.gamma'] == 1.0
+
+
+# -- the case study -----------------------------------------------------------------------------
+@pytest.fixture(scope='module')
+def case_study(tmp_path_factory):
+    out = tmp_path_factory.mktemp('case')
+    code = wpfcbf(['case-study', '--out', str(out), '--duration', '60'])
+    return code, out
+
+
+def test_case_study_meets_the_papers_claims(case_study):
+    code, out = case_study
+    assert code == 0
+    metrics = json.loads((out / 'metrics.json').read_text())
+    fleet_m = metrics['fleet']
+    assert fleet_m['all_converged'] and fleet_m['max_converge_time'] <= 60.0
+    assert fleet_m['collisions'] == 0 and fleet_m['wall_violations'] == 0
+    assert fleet_m['min_pair_distance'] >= 0.135
+    assert len(metrics['robots']) == 6
+    for r in metrics['robots']:
+        assert r['converged'] and r['heading_error'] <= r['heading_bound']
+        assert r['heading_bound'] == pytest.approx(math.pi / 20 / 100 ** 0.25)
+    with (out / 'trajectories.csv').open() as f:
+        rows = list(csv.DictReader(f))
+    assert len(rows) > 1000 and {r['robot'] for r in rows} == {f'robot_{i}' for i in range(1, 7)}
+    for column in ('time', 'x', 'y', 'phi', 'v', 'omega', 'upsilon', 'phi_term'):
+        assert all(math.isfinite(float(r[column])) for r in rows), column
+    assert (out / 'case_study.png').stat().st_size > 10000
+
+
+def test_same_seed_same_metrics():
+    def metrics(seed):
+        m = fleet_metrics(run_fleet(perturbed(load_fleet_config(robots=3), seed), 40.0))
+        m['fleet'].pop('wall_time')
+        return m
+    first = metrics(4)
+    assert first == metrics(4)
+    assert first != metrics(5)

@@ -1,0 +1,73 @@
+# Copyright 2026 The wpfcbf_ros authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""``wpfcbf case-study``: the paper's six-robot case study, end to end, without ROS."""
+
+import argparse
+from pathlib import Path
+import sys
+
+from wpfcbf_ros.fleet.config import load_fleet_config
+from wpfcbf_ros.fleet.metrics import fleet_metrics, write_metrics, write_trajectories
+from wpfcbf_ros.fleet.run import perturbed, run_fleet
+
+__all__ = ['add_arguments', 'main']
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Add the subcommand's options."""
+    parser.add_argument('--params', type=Path, default=None,
+                        help='ROS 2 parameter file (default: config/case_study.yaml)')
+    parser.add_argument('--out', type=Path, default=Path('out/case_study'),
+                        help='output folder (default: out/case_study)')
+    parser.add_argument('--duration', type=float, default=60.0,
+                        help='simulated seconds at most (default: 60)')
+    parser.add_argument('--seed', type=int, default=None,
+                        help='perturb the initial poses (<= 1 cm, 0.01 rad) reproducibly')
+    parser.add_argument('--no-plot', action='store_true', help='skip the figure')
+    parser.add_argument('--animate', action='store_true', help='also write case_study.gif')
+
+
+def _progress(t: float, converged: int, robots: int) -> None:
+    sys.stderr.write(f'\r  t = {t:5.1f} s   converged {converged}/{robots}')
+    sys.stderr.flush()
+
+
+def main(args: argparse.Namespace) -> int:
+    """Run the case study and write metrics.json, trajectories.csv and the figure."""
+    config = perturbed(load_fleet_config(args.params), args.seed)
+    print(f'case study: {len(config.robots)} robots, parameters from {config.source}')
+    run = run_fleet(config, args.duration, progress=_progress)
+    sys.stderr.write('\n')
+    metrics = fleet_metrics(run)
+    args.out.mkdir(parents=True, exist_ok=True)
+    write_metrics(metrics, args.out / 'metrics.json')
+    write_trajectories(run, args.out / 'trajectories.csv')
+    if not args.no_plot:
+        # matplotlib is imported only when a figure is wanted
+        from wpfcbf_ros.cli.plotting import plot_case_study, write_animation  # noqa: PLC0415
+        plot_case_study(run, metrics, args.out / 'case_study.png')
+        if args.animate:
+            write_animation(run, args.out / 'case_study.gif')
+    print(f'{"robot":<10} {"converged":>9} {"time (s)":>9} {"heading err":>12} {"bound":>8}')
+    for r in metrics['robots']:
+        t = f'{r["converge_time"]:.2f}' if r['converged'] else '-'
+        print(f'{r["name"]:<10} {r["converged"]!s:>9} {t:>9} {r["heading_error"]:>12.4f} '
+              f'{r["heading_bound"]:>8.4f}')
+    f = metrics['fleet']
+    print(f'all converged: {f["all_converged"]}   collisions: {f["collisions"]}   wall '
+          f'violations: {f["wall_violations"]}   min pair distance: '
+          f'{f["min_pair_distance"]:.3f} m   QP: {f["qp_status_counts"]}')
+    print(f'simulated {f["sim_time"]:.1f} s in {f["wall_time"]:.1f} s; wrote {args.out}/')
+    return 0 if f['all_converged'] else 1

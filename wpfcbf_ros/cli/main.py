@@ -1,0 +1,49 @@
+# Copyright 2026 The wpfcbf_ros authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""The ``wpfcbf`` command."""
+
+import argparse
+import sys
+from typing import List, Optional
+
+from wpfcbf_ros.cli import case_study
+from wpfcbf_ros.errors import ParameterError
+
+__all__ = ['main']
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """Return the parser of ``wpfcbf`` and its subcommands."""
+    parser = argparse.ArgumentParser(
+        prog='wpfcbf', description='Weighted polar finite-time CBF fleets, without ROS.')
+    sub = parser.add_subparsers(dest='command', required=True)
+    case = sub.add_parser('case-study', help="run the paper's six-robot case study")
+    case_study.add_arguments(case)
+    case.set_defaults(run=case_study.main)
+    return parser
+
+
+def main(argv: Optional[List[str]] = None) -> int:
+    """Run ``wpfcbf``; a bad parameter stops with a message naming it (exit code 2)."""
+    args = build_parser().parse_args(argv)
+    try:
+        return args.run(args)
+    except ParameterError as exc:
+        print(f'wpfcbf: error: {exc}', file=sys.stderr)
+        return 2
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,125 @@
+# Copyright 2026 The wpfcbf_ros authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+A fleet's parameters from one ROS 2 parameter file, resolved per node as ``ros2 launch`` does.
+
+Node names are those of ``launch/case_study.launch.py``: ``/unicycle_sim``, ``/supervisor``
+and ``/<robot>/controller``, each controller given ``robot_name`` and ``neighbours`` (every other
+robot) on top of the file.
+"""
+
+from dataclasses import dataclass
+from pathlib import Path
+import sys
+from typing import Any, Dict, Optional, Tuple, Union
+
+from wpfcbf_ros.errors import ParameterError
+from wpfcbf_ros.params.schema import CONTROLLER, SIMULATOR, SUPERVISOR
+from wpfcbf_ros.params.validate import validate_parameters
+from wpfcbf_ros.params.yaml_file import load_parameter_file, node_overrides, unknown_keys
+
+__all__ = [
+    'SIMULATOR_FQN',
+    'SUPERVISOR_FQN',
+    'FleetConfig',
+    'controller_fqn',
+    'default_params_file',
+    'load_fleet_config',
+]
+
+SIMULATOR_FQN = '/unicycle_sim'
+SUPERVISOR_FQN = '/supervisor'
+
+
+def controller_fqn(robot: str) -> str:
+    """Return the fully qualified name of ``robot``'s controller node."""
+    return f'/{robot}/controller'
+
+
+def default_params_file(name: str = 'case_study.yaml') -> Path:
+    """
+    Locate a config file shipped with the package.
+
+    Looks in the source checkout (``config/``), then in the install prefix's
+    ``share/wpfcbf_ros/config`` (pip and colcon install it there).
+    """
+    here = Path(__file__).resolve()
+    candidates = [here.parents[2] / 'config' / name,
+                  Path(sys.prefix) / 'share' / 'wpfcbf_ros' / 'config' / name]
+    for parent in here.parents:
+        candidates.append(parent / 'share' / 'wpfcbf_ros' / 'config' / name)
+    for path in candidates:
+        if path.is_file():
+            return path
+    raise FileNotFoundError(f'config file {name} not found in {[str(c) for c in candidates[:2]]}')
+
+
+@dataclass(frozen=True)
+class FleetConfig:
+    """Validated parameters of every node of a fleet run."""
+
+    source: str
+    simulator: Dict[str, Any]
+    supervisor: Dict[str, Any]
+    controllers: Dict[str, Dict[str, Any]]
+
+    @property
+    def robots(self) -> Tuple[str, ...]:
+        """Return the robot names, in order."""
+        return tuple(self.simulator['robots'])
+
+
+def load_fleet_config(path: Optional[Union[str, Path]] = None,
+                      robots: Optional[int] = None) -> FleetConfig:
+    """
+    Read and validate a fleet parameter file; ``robots`` keeps the first N robots only.
+
+    Raises
+    ------
+    ParameterError
+        Naming the parameter (and the block) that is unknown, of the wrong type or invalid.
+
+    """
+    path = Path(path) if path is not None else default_params_file()
+    blocks = load_parameter_file(path)
+    source = str(path)
+    sim = node_overrides(blocks, SIMULATOR_FQN, SIMULATOR, source)
+    names = list(sim.get('robots', ()))
+    if robots is not None:
+        if not 1 <= robots <= len(names):
+            raise ParameterError('robots', f'expected 1 to {len(names)} robots for {source}, '
+                                           f'got {robots}')
+        names = names[:robots]
+        sim['robots'] = tuple(names)
+        sim['initial_poses'] = tuple(sim.get('initial_poses', ()))[:3 * robots]
+    sim = validate_parameters(SIMULATOR, sim)
+    if not names:
+        raise ParameterError('robots', f'expected at least one robot in {source}')
+    sup = node_overrides(blocks, SUPERVISOR_FQN, SUPERVISOR, source)
+    sup['robots'] = tuple(names)
+    sup = validate_parameters(SUPERVISOR, sup)
+    controllers = {}
+    for name in names:
+        values = node_overrides(blocks, controller_fqn(name), CONTROLLER, source)
+        values.update(robot_name=name, neighbours=tuple(n for n in names if n != name))
+        controllers[name] = validate_parameters(CONTROLLER, values)
+    nodes = [(SIMULATOR_FQN, SIMULATOR), (SUPERVISOR_FQN, SUPERVISOR)] + \
+        [(controller_fqn(n), CONTROLLER) for n in names]
+    stray = unknown_keys(blocks, nodes)
+    if stray:
+        name, block = sorted(stray.items())[0]
+        raise ParameterError(name, f'unknown parameter: no node declares it (in {source}, '
+                                   f'block {block})')
+    return FleetConfig(source, sim, sup, controllers)

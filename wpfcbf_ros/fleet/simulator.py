@@ -1,0 +1,157 @@
+# Copyright 2026 The wpfcbf_ros authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Kinematic unicycle fleet with the Robotarium's rules (SPEC §5), vectorised over robots.
+
+The simulator only integrates and checks: forward Euler with the heading wrapped, commands
+saturated to the actuator limits, a robot whose last command is older than ``cmd_timeout``
+stopped, and per step the collisions (collision centres ``collision.offset`` ahead of each robot
+closer than ``collision.distance``) and wall violations (a robot centre outside the arena).
+"""
+
+from dataclasses import dataclass
+from typing import Any, Mapping, Sequence, Tuple
+
+import numpy as np
+
+from wpfcbf_ros.core.angles import wrap_angle
+from wpfcbf_ros.params.schema import SIMULATOR
+from wpfcbf_ros.params.validate import validate_parameters
+
+__all__ = ['StepReport', 'UnicycleFleet']
+
+
+@dataclass(frozen=True)
+class StepReport:
+    """
+    What one step found.
+
+    Attributes
+    ----------
+    time : float
+        Simulated time after the step (s).
+    collisions : tuple of (int, int)
+        Index pairs ``i < j`` in collision after the step.
+    wall_violations : tuple of int
+        Robots whose centre is outside the arena after the step.
+    timed_out : tuple of int
+        Robots stopped because their last command was too old.
+    saturated : tuple of int
+        Robots whose command was saturated.
+    min_pair_distance : float
+        Smallest distance between collision centres (inf for one robot).
+
+    """
+
+    time: float
+    collisions: Tuple[Tuple[int, int], ...]
+    wall_violations: Tuple[int, ...]
+    timed_out: Tuple[int, ...]
+    saturated: Tuple[int, ...]
+    min_pair_distance: float
+
+
+class UnicycleFleet:
+    """
+    N unicycles integrated together.
+
+    Parameters
+    ----------
+    params : mapping
+        Simulator parameters (SPEC §7: ``robots``, ``initial_poses``, ``dt``, ``cmd_timeout``,
+        ``actuator.*``, ``arena.*``, ``collision.*``); validated.
+
+    """
+
+    def __init__(self, params: Mapping[str, Any]) -> None:
+        self.params = validate_parameters(SIMULATOR, params)
+        self.names: Tuple[str, ...] = tuple(self.params['robots'])
+        n = len(self.names)
+        self.poses = np.asarray(self.params['initial_poses'], dtype=float).reshape(n, 3).copy()
+        self.poses[:, 2] = wrap_angle(self.poses[:, 2])
+        self.commands = np.zeros((n, 2))
+        self.command_time = np.full(n, -np.inf)
+        self.applied = np.zeros((n, 2))
+        self.time = 0.0
+        self._pairs = np.triu_indices(n, k=1)
+
+    def set_command(self, index: int, v: float, omega: float, stamp: float) -> None:
+        """Store robot ``index``'s command, received at simulated time ``stamp``."""
+        if not (np.isfinite(v) and np.isfinite(omega)):
+            v, omega = 0.0, 0.0
+        self.commands[index] = (v, omega)
+        self.command_time[index] = stamp
+
+    def saturate(self, commands: np.ndarray) -> np.ndarray:
+        """Apply the actuator limits to commands (N, 2); the wheel model keeps the turn ratio."""
+        p = self.params
+        vmax = p['actuator.max_linear_speed']
+        v, w = commands[:, 0], commands[:, 1]
+        if p['actuator.model'] == 'wheel':
+            half = 0.5 * p['actuator.base_length']
+            need = np.abs(v) + half * np.abs(w)
+            scale = np.where(need > vmax, vmax / np.maximum(need, 1e-300), 1.0)
+            return commands * scale[:, None]
+        return np.stack((np.clip(v, -vmax, vmax), np.clip(w, -p['actuator.max_angular_speed'],
+                                                          p['actuator.max_angular_speed'])),
+                        axis=-1)
+
+    def step(self) -> StepReport:
+        """Advance one ``dt`` with forward Euler and report what the rules found."""
+        p = self.params
+        dt = p['dt']
+        stale = (self.time - self.command_time) > p['cmd_timeout']
+        commands = np.where(stale[:, None], 0.0, self.commands)
+        applied = self.saturate(commands)
+        saturated = np.any(np.abs(applied - commands) > 1e-12, axis=1)
+        phi = self.poses[:, 2]
+        self.poses[:, 0] += applied[:, 0] * np.cos(phi) * dt
+        self.poses[:, 1] += applied[:, 0] * np.sin(phi) * dt
+        self.poses[:, 2] = wrap_angle(phi + applied[:, 1] * dt)
+        self.applied = applied
+        self.time += dt
+        collisions, distance = self.collisions()
+        return StepReport(self.time, collisions, self.wall_violations(),
+                          tuple(np.flatnonzero(stale).tolist()),
+                          tuple(np.flatnonzero(saturated).tolist()), distance)
+
+    def collision_centres(self) -> np.ndarray:
+        """Points ``collision.offset`` ahead of each robot centre, (N, 2)."""
+        off = self.params['collision.offset']
+        phi = self.poses[:, 2]
+        return self.poses[:, :2] + off * np.stack((np.cos(phi), np.sin(phi)), axis=-1)
+
+    def collisions(self) -> Tuple[Tuple[Tuple[int, int], ...], float]:
+        """Pairs closer than ``collision.distance`` and the smallest pair distance."""
+        i, j = self._pairs
+        if len(i) == 0:
+            return (), float('inf')
+        c = self.collision_centres()
+        d = np.hypot(*(c[i] - c[j]).T)
+        hit = d < self.params['collision.distance']
+        return tuple(zip(i[hit].tolist(), j[hit].tolist(), strict=True)), float(d.min())
+
+    def wall_violations(self) -> Tuple[int, ...]:
+        """Robots whose centre is outside the arena bounds."""
+        if not self.params['arena.enabled']:
+            return ()
+        xmin, xmax, ymin, ymax = self.params['arena.bounds']
+        x, y = self.poses[:, 0], self.poses[:, 1]
+        out = (x < xmin) | (x > xmax) | (y < ymin) | (y > ymax)
+        return tuple(np.flatnonzero(out).tolist())
+
+    def pose(self, index: int) -> Sequence[float]:
+        """Return x, y and phi of robot ``index`` as floats."""
+        return tuple(float(v) for v in self.poses[index])

@@ -1,0 +1,91 @@
+# Copyright 2026 The wpfcbf_ros authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Transport-neutral messages of the node logic.
+
+They carry what the ROS messages carry (SPEC §8), in SI units and radians. A transport adapter
+converts them to and from nav_msgs/Odometry, geometry_msgs/Twist and the status topics.
+"""
+
+from dataclasses import dataclass
+from typing import Any, Tuple
+
+__all__ = ['ControllerStatus', 'FleetEvents', 'FleetStatus', 'Odometry', 'ParameterChange',
+           'Velocity']
+
+
+@dataclass(frozen=True)
+class Odometry:
+    """A robot's planar pose and velocity at ``stamp`` (s)."""
+
+    stamp: float
+    x: float
+    y: float
+    phi: float
+    v: float = 0.0
+    omega: float = 0.0
+
+
+@dataclass(frozen=True)
+class Velocity:
+    """A velocity command (m/s, rad/s)."""
+
+    stamp: float
+    v: float
+    omega: float
+
+
+@dataclass(frozen=True)
+class ControllerStatus:
+    """What a controller reports each step: the barrier, the stage and the QP's answer."""
+
+    stamp: float
+    robot: str
+    stage: str
+    upsilon: float
+    lie_norm: float
+    qp_status: str
+    slack: float
+    solve_time: float
+    phi_term: float
+    reason: str = ''
+
+
+@dataclass(frozen=True)
+class FleetEvents:
+    """Rule violations the simulator found in one step (robot names)."""
+
+    stamp: float
+    collisions: Tuple[Tuple[str, str], ...]
+    wall_violations: Tuple[str, ...]
+    timed_out: Tuple[str, ...]
+    min_pair_distance: float
+
+
+@dataclass(frozen=True)
+class FleetStatus:
+    """The supervisor's view: every robot's stage."""
+
+    stamp: float
+    stages: Tuple[Tuple[str, str], ...]
+    all_converged: bool
+
+
+@dataclass(frozen=True)
+class ParameterChange:
+    """Controller parameters to set, as (name, value) pairs, validated by the receiver."""
+
+    stamp: float
+    values: Tuple[Tuple[str, Any], ...]

@@ -1,0 +1,54 @@
+# Copyright 2026 The wpfcbf_ros authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""Topic names shared by every transport (SPEC §8), relative to the ROS graph's root."""
+
+__all__ = [
+    'EVENTS_TOPIC',
+    'FLEET_STATUS_TOPIC',
+    'cmd_vel_topic',
+    'odom_topic',
+    'parameter_topic',
+    'status_topic',
+]
+
+#: Collisions and wall violations found by the simulator.
+EVENTS_TOPIC = '/fleet/events'
+#: The supervisor's stages of every robot.
+FLEET_STATUS_TOPIC = '/fleet/status'
+
+
+def odom_topic(robot: str) -> str:
+    """Return the odometry topic of ``robot``."""
+    return f'/{robot}/odom'
+
+
+def cmd_vel_topic(robot: str) -> str:
+    """Return the velocity command topic of ``robot``."""
+    return f'/{robot}/cmd_vel'
+
+
+def status_topic(robot: str) -> str:
+    """Return the controller status topic of ``robot``."""
+    return f'/{robot}/fcbf_status'
+
+
+def parameter_topic(robot: str) -> str:
+    """
+    Return the topic on which ``robot``'s controller takes parameter changes.
+
+    In-process and over raw DDS, stage switches travel on this topic; under ROS 2 the supervisor
+    uses the controller's parameter services instead.
+    """
+    return f'/{robot}/controller/set_parameters'
