@@ -14,10 +14,13 @@
 
 """Angle helpers."""
 
+import math
+from typing import Tuple
+
 import numpy as np
 from numpy.typing import ArrayLike
 
-__all__ = ['wrap_angle']
+__all__ = ['quaternion_from_yaw', 'wrap_angle', 'yaw_from_quaternion']
 
 
 def wrap_angle(angle: ArrayLike) -> np.ndarray:
@@ -37,3 +40,13 @@ def wrap_angle(angle: ArrayLike) -> np.ndarray:
     """
     a = np.asarray(angle, dtype=float)
     return np.pi - np.mod(np.pi - a, 2.0 * np.pi)
+
+
+def yaw_from_quaternion(x: float, y: float, z: float, w: float) -> float:
+    """Yaw of a quaternion, ``atan2(2 (w z + x y), 1 - 2 (y^2 + z^2))`` (SPEC §8), in (-pi, pi]."""
+    return math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+
+
+def quaternion_from_yaw(yaw: float) -> Tuple[float, float, float, float]:
+    """Planar quaternion ``(x, y, z, w)`` of a rotation by ``yaw`` about z."""
+    return (0.0, 0.0, math.sin(0.5 * yaw), math.cos(0.5 * yaw))

@@ -47,7 +47,8 @@ class StepReport:
     wall_violations : tuple of int
         Robots whose centre is outside the arena after the step.
     timed_out : tuple of int
-        Robots stopped because their last command was too old.
+        Robots stopped because their last command is too old (robots that never had a
+        command are stopped too, but not reported).
     saturated : tuple of int
         Robots whose command was saturated.
     min_pair_distance : float
@@ -123,8 +124,9 @@ class UnicycleFleet:
         self.applied = applied
         self.time += dt
         collisions, distance = self.collisions()
+        lost = stale & np.isfinite(self.command_time)
         return StepReport(self.time, collisions, self.wall_violations(),
-                          tuple(np.flatnonzero(stale).tolist()),
+                          tuple(np.flatnonzero(lost).tolist()),
                           tuple(np.flatnonzero(saturated).tolist()), distance)
 
     def collision_centres(self) -> np.ndarray:

@@ -153,8 +153,9 @@ class SimulatorLogic:
         return [(self.params['dt'], self.timer_callback)]
 
     def _command_callback(self, index: int) -> Handler:
+        # Commands are timed on the simulator's own clock, which the timeout is measured on.
         def callback(msg: Velocity, now: float) -> List[Publication]:
-            self.fleet.set_command(index, msg.v, msg.omega, now)
+            self.fleet.set_command(index, msg.v, msg.omega, self.fleet.time)
             return []
         return callback
 

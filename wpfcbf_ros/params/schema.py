@@ -36,7 +36,8 @@ class ParamSpec:
 
     ``minimum`` / ``maximum`` bound numbers (``exclusive_*`` makes a bound strict), ``choices``
     restricts strings, ``length`` fixes the length of an array, ``nonzero`` rejects 0 and
-    ``even`` requires an even integer.
+    ``even`` requires an even integer. ``read_only`` parameters are fixed once a node runs
+    (they shape its topics); changing them later is rejected.
     """
 
     name: str
@@ -51,6 +52,7 @@ class ParamSpec:
     length: Optional[int] = None
     nonzero: bool = False
     even: bool = False
+    read_only: bool = False
 
     def rule(self) -> str:
         """Human-readable admissible values, for error messages and the README."""
@@ -85,7 +87,7 @@ BARRIER = _table(
     ParamSpec('barrier.sigma3', 'double', math.pi / 20.0, 'heading scale sigma3 (rad)',
               minimum=0.0, exclusive_minimum=True),
     ParamSpec('barrier.p', 'integer', 4, 'even exponent p of the Lp function', minimum=2,
-              even=True),
+              maximum=64, even=True),
     ParamSpec('barrier.mu1', 'double', 1.0, 'weight mu1 of the position terms (eq. 16)',
               minimum=0.0),
     ParamSpec('barrier.mu2', 'double', 100.0, 'weight mu2 of the heading term (eq. 16)',
@@ -117,8 +119,10 @@ ARENA = _table(
 )
 
 CONTROLLER = _table(
-    ParamSpec('robot_name', 'string', '', 'this robot (empty: the node namespace)'),
-    ParamSpec('neighbours', 'string_array', (), 'robots whose odometry is avoided'),
+    ParamSpec('robot_name', 'string', '', 'this robot (empty: the node namespace)',
+              read_only=True),
+    ParamSpec('neighbours', 'string_array', (), 'robots whose odometry is avoided',
+              read_only=True),
     ParamSpec('rate_hz', 'double', 30.0, 'control rate (Hz)', minimum=0.0,
               exclusive_minimum=True),
     *BARRIER.values(),
@@ -146,14 +150,16 @@ CONTROLLER = _table(
               minimum=0.0, exclusive_minimum=True),
     ParamSpec('odom_timeout', 'double', 0.5, 'own odometry older than this stops the robot (s)',
               minimum=0.0, exclusive_minimum=True),
-    ParamSpec('cmd_vel_stamped', 'bool', False, 'publish geometry_msgs/TwistStamped'),
+    ParamSpec('cmd_vel_stamped', 'bool', False, 'publish geometry_msgs/TwistStamped',
+              read_only=True),
 )
 
 SIMULATOR = _table(
-    ParamSpec('robots', 'string_array', (), 'simulated robots (namespaces)'),
-    ParamSpec('initial_poses', 'double_array', (), 'x, y, phi of each robot, flat (m, rad)'),
+    ParamSpec('robots', 'string_array', (), 'simulated robots (namespaces)', read_only=True),
+    ParamSpec('initial_poses', 'double_array', (), 'x, y, phi of each robot, flat (m, rad)',
+              read_only=True),
     ParamSpec('dt', 'double', 0.033, 'integration step (s)', minimum=0.0,
-              exclusive_minimum=True),
+              exclusive_minimum=True, read_only=True),
     ParamSpec('real_time_factor', 'double', 1.0, 'simulated seconds per wall-clock second',
               minimum=0.0, exclusive_minimum=True),
     ParamSpec('cmd_timeout', 'double', 0.5, 'a robot whose last command is older stops (s)',
@@ -165,10 +171,12 @@ SIMULATOR = _table(
               minimum=0.0, exclusive_minimum=True),
     ParamSpec('collision.offset', 'double', 0.025,
               'collision centre ahead of the robot centre (m)', minimum=0.0),
+    ParamSpec('cmd_vel_stamped', 'bool', False, 'subscribe to geometry_msgs/TwistStamped',
+              read_only=True),
 )
 
 SUPERVISOR = _table(
-    ParamSpec('robots', 'string_array', (), 'robots run through Algorithm 1'),
+    ParamSpec('robots', 'string_array', (), 'robots run through Algorithm 1', read_only=True),
     ParamSpec('rate_hz', 'double', 10.0, 'supervision rate (Hz)', minimum=0.0,
               exclusive_minimum=True),
     ParamSpec('mu_large', 'double', 100.0, 'heading weight mu_large of nominal and stage 2',

@@ -145,6 +145,9 @@ def validate_parameters(schema: Mapping[str, ParamSpec], updates: Mapping[str, A
     strict : bool
         Reject integers for doubles, as ROS 2 does.
 
+    A ``read_only`` parameter may be set only when there are no ``current`` values (at start);
+    afterwards a change of its value is rejected.
+
     Returns
     -------
     dict
@@ -158,6 +161,9 @@ def validate_parameters(schema: Mapping[str, ParamSpec], updates: Mapping[str, A
             close = sorted(n for n in schema if n.split('.')[-1] == name.split('.')[-1])
             hint = f'; did you mean {close[0]!r}?' if close else ''
             raise ParameterError(name, f'unknown parameter{hint}')
-        values[name] = check_value(spec, value, strict)
+        checked = check_value(spec, value, strict)
+        if current is not None and spec.read_only and checked != current[name]:
+            raise ParameterError(name, 'read-only once the node runs (it is set at start)')
+        values[name] = checked
     _check_consistency(values)
     return values

@@ -1,0 +1,128 @@
+# Copyright 2026 The wpfcbf_ros authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""Unit tests of the rclpy shells with real rclpy; they skip where ROS 2 is not installed."""
+
+import math
+import time
+
+import pytest
+
+rclpy = pytest.importorskip(
+    'rclpy', reason='rclpy (ROS 2 Jazzy) is not installed: source /opt/ros/jazzy/setup.bash '
+                    'to run the node tests')
+
+from geometry_msgs.msg import Twist  # noqa: E402
+from nav_msgs.msg import Odometry  # noqa: E402
+from rclpy.executors import SingleThreadedExecutor  # noqa: E402
+from rclpy.parameter import Parameter  # noqa: E402
+from rclpy.parameter_client import AsyncParameterClient  # noqa: E402
+
+from wpfcbf_ros.params.schema import CONTROLLER  # noqa: E402
+from wpfcbf_ros.ros.controller_node import ControllerNode  # noqa: E402
+from wpfcbf_ros.ros.unicycle_sim_node import UnicycleSimNode  # noqa: E402
+
+
+@pytest.fixture
+def executor():
+    rclpy.init()
+    ex = SingleThreadedExecutor()
+    yield ex
+    for node in list(ex.get_nodes()):
+        ex.remove_node(node)
+        node.destroy_node()
+    ex.shutdown()
+    rclpy.try_shutdown()
+
+
+def spin_until(executor, predicate, timeout=10.0):
+    end = time.monotonic() + timeout
+    while time.monotonic() < end and not predicate():
+        executor.spin_once(timeout_sec=0.05)
+    return predicate()
+
+
+def add(executor, node):
+    executor.add_node(node)
+    return node
+
+
+def test_controller_declares_the_parameter_table(executor):
+    node = add(executor, ControllerNode(namespace='robot_1'))
+    assert all(node.has_parameter(name) for name in CONTROLLER)
+    assert node.logic.robot == 'robot_1'
+    rho = node.describe_parameter('fcbf.rho')
+    assert rho.floating_point_range[0].to_value == 1.0 and '< 1' in rho.additional_constraints
+    assert node.describe_parameter('barrier.p').integer_range[0].step == 2
+    assert node.describe_parameter('neighbours').read_only
+
+
+def test_a_rejected_change_keeps_the_old_value(executor):
+    node = add(executor, ControllerNode(namespace='robot_1'))
+    result = node.set_parameters([Parameter('fcbf.rho', value=1.0)])[0]
+    assert not result.successful and 'fcbf.rho' in result.reason
+    assert node.get_parameter('fcbf.rho').value == 0.5 and node.logic.params['fcbf.rho'] == 0.5
+    result = node.set_parameters([Parameter('fcbf.gamma', value=1)])[0]
+    assert not result.successful
+    assert node.logic.params['fcbf.gamma'] == 1.0
+
+
+def test_stage_switch_through_the_parameter_client(executor):
+    controller = add(executor, ControllerNode(namespace='robot_1'))
+    helper = add(executor, rclpy.create_node('helper'))
+    client = AsyncParameterClient(helper, '/robot_1/controller')
+    assert client.wait_for_services(timeout_sec=5.0)
+    future = client.set_parameters([Parameter('stage', value='stage2'),
+                                    Parameter('barrier.mu1', value=0.0),
+                                    Parameter('barrier.mu2', value=100.0)])
+    assert spin_until(executor, future.done)
+    assert all(r.successful for r in future.result().results)
+    assert controller.logic.params['stage'] == 'stage2'
+    assert controller.logic.controller.barrier.mu1 == 0.0
+
+
+def test_controller_commands_from_odometry_and_stops_without(executor):
+    add(executor, ControllerNode(namespace='robot_1', parameter_overrides=[
+        Parameter('odom_timeout', value=0.3)]))
+    helper = add(executor, rclpy.create_node('helper'))
+    commands = []
+    helper.create_subscription(Twist, '/robot_1/cmd_vel', commands.append, 10)
+    odom = helper.create_publisher(Odometry, '/robot_1/odom', 10)
+    assert spin_until(executor, lambda: len(commands) >= 3)
+    assert commands[-1].linear.x == 0.0 and commands[-1].angular.z == 0.0
+    msg = Odometry()
+    msg.pose.pose.position.x, msg.pose.pose.position.y = 1.0, -0.6
+    msg.pose.pose.orientation.w = 1.0
+
+    def moving():
+        odom.publish(msg)
+        return abs(commands[-1].linear.x) + abs(commands[-1].angular.z) > 1e-6
+    assert spin_until(executor, moving)
+    assert all(math.isfinite(c.linear.x) and math.isfinite(c.angular.z) for c in commands)
+
+
+def test_simulator_publishes_odometry(executor):
+    add(executor, UnicycleSimNode(parameter_overrides=[
+        Parameter('robots', value=['robot_1']),
+        Parameter('initial_poses', value=[0.5, 0.3, 1.0])]))
+    helper = add(executor, rclpy.create_node('helper'))
+    received = []
+    helper.create_subscription(Odometry, '/robot_1/odom', received.append, 10)
+    assert spin_until(executor, lambda: len(received) > 0)
+    msg = received[-1]
+    assert msg.header.frame_id == 'odom' and msg.child_frame_id == 'robot_1/base_link'
+    assert msg.pose.pose.position.x == pytest.approx(0.5)
+    q = msg.pose.pose.orientation
+    assert math.atan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y**2 + q.z**2)) == \
+        pytest.approx(1.0)

@@ -1,0 +1,147 @@
+# Copyright 2026 The wpfcbf_ros authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+``ros2 run wpfcbf_ros controller``: one robot's FCBF controller, a thin shell over ControllerLogic.
+
+Subscribes to its own ``odom`` and to each neighbour's ``/<name>/odom`` (sensor-data QoS), solves
+the QP at ``rate_hz`` and publishes ``cmd_vel`` (Twist, or TwistStamped when ``cmd_vel_stamped``)
+and ``fcbf_status`` (diagnostic_msgs/DiagnosticStatus). Stale own odometry gives a zero command.
+"""
+
+import math
+from typing import Any, Dict, List
+
+from diagnostic_msgs.msg import DiagnosticStatus
+from geometry_msgs.msg import Twist, TwistStamped
+from nav_msgs.msg import Odometry
+import rclpy
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.qos import qos_profile_sensor_data
+
+from wpfcbf_ros.errors import ParameterError
+from wpfcbf_ros.nodes.logic import ControllerLogic, SetResult
+from wpfcbf_ros.nodes.messages import ControllerStatus, Velocity
+from wpfcbf_ros.nodes.status_codec import status_to_pairs
+from wpfcbf_ros.nodes.topics import odom_topic
+from wpfcbf_ros.params.schema import CONTROLLER
+from wpfcbf_ros.ros.conversions import diagnostic, odometry_from_msg, twist_msg
+from wpfcbf_ros.ros.parameters import declare_from_schema, validation_callback
+
+__all__ = ['ControllerNode', 'main']
+
+
+class ControllerNode(Node):
+    """The controller node; ``kwargs`` go to ``rclpy.node.Node`` (e.g. parameter_overrides)."""
+
+    def __init__(self, **kwargs: Any) -> None:
+        super().__init__('controller', **kwargs)
+        values = declare_from_schema(self, CONTROLLER)
+        if not values['robot_name']:     # read-only and empty: the namespace names the robot
+            values['robot_name'] = self.get_namespace().strip('/').split('/')[-1]
+        try:
+            self.logic = ControllerLogic(values, strict=True)
+        except ParameterError as exc:
+            self.get_logger().fatal(f'invalid parameters: {exc}')
+            raise
+        self.add_on_set_parameters_callback(validation_callback(self.apply_parameters))
+        self.add_post_set_parameters_callback(self.post_set_parameters_callback)
+        robot = self.logic.robot
+        params = self.logic.params
+        self.stamped = params['cmd_vel_stamped']
+        self.cmd_publisher = self.create_publisher(
+            TwistStamped if self.stamped else Twist, 'cmd_vel', 10)
+        self.status_publisher = self.create_publisher(DiagnosticStatus, 'fcbf_status', 10)
+        self.odom_subscription = self.create_subscription(
+            Odometry, 'odom', self.odom_callback, qos_profile_sensor_data)
+        handlers = self.logic.subscriptions()
+        self.neighbour_subscriptions = [
+            self.create_subscription(Odometry, odom_topic(name), self._neighbour(handlers[
+                odom_topic(name)]), qos_profile_sensor_data)
+            for name in params['neighbours']]
+        self.timer = self.create_timer(1.0 / params['rate_hz'], self.timer_callback)
+        self.get_logger().info(
+            f'FCBF controller for {robot}: {len(params["neighbours"])} neighbours, '
+            f'{params["rate_hz"]:g} Hz, stage {params["stage"]}')
+
+    def now(self) -> float:
+        """Return the node clock in seconds."""
+        return self.get_clock().now().nanoseconds * 1e-9
+
+    def apply_parameters(self, values: Dict[str, Any]) -> SetResult:
+        """Validate and apply a parameter change in the logic (atomic; rejected: unchanged)."""
+        result = self.logic.set_parameters(values, strict=True)
+        if not result.successful:
+            self.get_logger().warning(f'rejected parameters: {result.reason}')
+        return result
+
+    def post_set_parameters_callback(self, parameters: List[Parameter]) -> None:
+        """Restart the timer when ``rate_hz`` changed; log stage switches."""
+        names = {p.name for p in parameters}
+        if 'rate_hz' in names:
+            self.destroy_timer(self.timer)
+            self.timer = self.create_timer(1.0 / self.logic.params['rate_hz'],
+                                           self.timer_callback)
+        if 'stage' in names:
+            p = self.logic.params
+            self.get_logger().info(f'stage {p["stage"]}: mu1 = {p["barrier.mu1"]:g}, '
+                                   f'mu2 = {p["barrier.mu2"]:g}')
+
+    def odom_callback(self, msg: Odometry) -> None:
+        """Store this robot's odometry."""
+        self.logic.odom_callback(odometry_from_msg(msg, self.now()), self.now())
+
+    def _neighbour(self, handler):
+        def callback(msg: Odometry) -> None:
+            handler(odometry_from_msg(msg, self.now()), self.now())
+        return callback
+
+    def timer_callback(self) -> None:
+        """Solve one step; publish the command and the status."""
+        stamp = self.get_clock().now().to_msg()
+        for _, message in self.logic.timer_callback(self.now()):
+            if isinstance(message, Velocity):
+                v, w = message.v, message.omega
+                if not (math.isfinite(v) and math.isfinite(w)):
+                    v, w = 0.0, 0.0
+                self.cmd_publisher.publish(twist_msg(Velocity(message.stamp, v, w),
+                                                     self.stamped, stamp, self.logic.robot))
+            elif isinstance(message, ControllerStatus):
+                level = DiagnosticStatus.OK if message.qp_status == 'optimal' else \
+                    DiagnosticStatus.ERROR if message.qp_status == 'stopped' else \
+                    DiagnosticStatus.WARN
+                self.status_publisher.publish(diagnostic(
+                    f'wpfcbf/{message.robot}', message.qp_status, level,
+                    status_to_pairs(message)))
+
+
+def main(args=None) -> None:
+    """Run the controller node until SIGINT or shutdown."""
+    rclpy.init(args=args)
+    node = None
+    try:
+        node = ControllerNode()
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+
+
+if __name__ == '__main__':
+    main()

@@ -1,0 +1,152 @@
+# Copyright 2026 The wpfcbf_ros authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+``ros2 run wpfcbf_ros supervisor``: Algorithm 1 over the fleet, a shell over SupervisorLogic.
+
+Reads every ``/<robot>/fcbf_status``; a stage switch is sent to ``/<robot>/controller``
+through ``AsyncParameterClient.set_parameters`` (``stage``, ``barrier.mu1``, ``barrier.mu2``),
+retried until the controller answers. Publishes ``/fleet/status`` at ``rate_hz``. With
+``shutdown_on_converged`` the node exits (code 0) once every robot has converged.
+"""
+
+from typing import Any, Dict, Optional
+
+from diagnostic_msgs.msg import DiagnosticStatus
+import rclpy
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.parameter_client import AsyncParameterClient
+from rclpy.task import Future
+
+from wpfcbf_ros.errors import ParameterError
+from wpfcbf_ros.fleet.config import controller_fqn
+from wpfcbf_ros.nodes.logic import SetResult, SupervisorLogic
+from wpfcbf_ros.nodes.messages import FleetStatus, ParameterChange
+from wpfcbf_ros.nodes.status_codec import fleet_status_to_pairs, status_from_pairs
+from wpfcbf_ros.nodes.topics import FLEET_STATUS_TOPIC, status_topic
+from wpfcbf_ros.params.schema import SUPERVISOR
+from wpfcbf_ros.ros.conversions import diagnostic
+from wpfcbf_ros.ros.parameters import declare_from_schema, validation_callback
+
+__all__ = ['SupervisorNode', 'main']
+
+
+class SupervisorNode(Node):
+    """The supervisor node; ``kwargs`` go to ``rclpy.node.Node``."""
+
+    def __init__(self, **kwargs: Any) -> None:
+        super().__init__('supervisor', **kwargs)
+        values = declare_from_schema(self, SUPERVISOR)
+        try:
+            self.logic = SupervisorLogic(values, strict=True)
+        except ParameterError as exc:
+            self.get_logger().fatal(f'invalid parameters: {exc}')
+            raise
+        self.add_on_set_parameters_callback(validation_callback(self.reject_parameters))
+        params = self.logic.params
+        self.clients_by_robot = {r: AsyncParameterClient(self, controller_fqn(r))
+                                 for r in params['robots']}
+        self.pending: Dict[str, ParameterChange] = {}
+        self.in_flight: Dict[str, Future] = {}
+        self.finished = False
+        self.status_publisher = self.create_publisher(DiagnosticStatus, FLEET_STATUS_TOPIC, 10)
+        self.status_subscriptions = [
+            self.create_subscription(DiagnosticStatus, status_topic(r), self.status_callback, 10)
+            for r in params['robots']]
+        self.timer = self.create_timer(1.0 / params['rate_hz'], self.timer_callback)
+        self.get_logger().info(
+            f'Algorithm 1 over {len(params["robots"])} robots: mu_large = '
+            f'{params["mu_large"]:g}, mu_safe = {self.logic.algorithm.mu_safe:.3g}')
+
+    def now(self) -> float:
+        """Return the node clock in seconds."""
+        return self.get_clock().now().nanoseconds * 1e-9
+
+    def reject_parameters(self, values: Dict[str, Any]) -> SetResult:
+        """Reject every change: supervisor parameters are fixed once Algorithm 1 runs."""
+        return SetResult(False, 'supervisor parameters are fixed at start; restart the node')
+
+    def status_callback(self, msg: DiagnosticStatus) -> None:
+        """Feed a controller's status to Algorithm 1; queue the switch it causes."""
+        try:
+            status = status_from_pairs([(kv.key, kv.value) for kv in msg.values], self.now())
+        except ValueError as exc:
+            self.get_logger().warning(f'ignored a status from {msg.name}: {exc}',
+                                      throttle_duration_sec=5.0)
+            return
+        for topic, change in self.logic.status_callback(status, self.now()):
+            robot = topic.strip('/').split('/')[0]
+            self.pending[robot] = change
+            self.get_logger().info(f'{robot}: switch to {dict(change.values)["stage"]}')
+        self.send_pending()
+
+    def send_pending(self) -> None:
+        """Send each pending switch whose controller's parameter services are up."""
+        for robot, change in list(self.pending.items()):
+            client = self.clients_by_robot[robot]
+            if robot in self.in_flight or not client.services_are_ready():
+                continue
+            parameters = [Parameter(name, value=value) for name, value in change.values]
+            future = client.set_parameters(parameters)
+            self.in_flight[robot] = future
+            future.add_done_callback(lambda f, r=robot, c=change: self.switch_done(r, c, f))
+
+    def switch_done(self, robot: str, change: ParameterChange, future: Future) -> None:
+        """Clear an accepted switch; keep a failed call for a retry, log a rejection."""
+        self.in_flight.pop(robot, None)
+        response: Optional[Any] = future.result()
+        if response is None:
+            self.get_logger().warning(f'{robot}: set_parameters failed, retrying')
+            return
+        rejected = [r.reason for r in response.results if not r.successful]
+        if rejected:
+            self.get_logger().error(f'{robot}: controller rejected the switch: {rejected}')
+        if self.pending.get(robot) is change:
+            del self.pending[robot]
+
+    def timer_callback(self) -> None:
+        """Retry pending switches, publish the fleet status, and finish when asked to."""
+        self.send_pending()
+        for _, status in self.logic.timer_callback(self.now()):
+            if isinstance(status, FleetStatus):
+                level = DiagnosticStatus.OK if status.all_converged else DiagnosticStatus.WARN
+                text = 'all converged' if status.all_converged else 'converging'
+                self.status_publisher.publish(diagnostic('wpfcbf/supervisor', text, level,
+                                                         fleet_status_to_pairs(status)))
+        if self.logic.done and not self.pending and self.logic.params['shutdown_on_converged']:
+            if not self.finished:
+                self.get_logger().info('every robot converged: shutting down')
+            self.finished = True
+
+
+def main(args=None) -> None:
+    """Run the supervisor until SIGINT, shutdown, or convergence with shutdown_on_converged."""
+    rclpy.init(args=args)
+    node = None
+    try:
+        node = SupervisorNode()
+        while rclpy.ok() and not node.finished:
+            rclpy.spin_once(node, timeout_sec=0.1)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+
+
+if __name__ == '__main__':
+    main()

@@ -1,0 +1,133 @@
+# Copyright 2026 The wpfcbf_ros authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+``ros2 run wpfcbf_ros unicycle_sim``: the kinematic fleet simulator, a shell over SimulatorLogic.
+
+Integrates every robot's ``/<robot>/cmd_vel`` every ``dt / real_time_factor`` wall seconds,
+publishes each ``/<robot>/odom`` and the TF ``odom -> <robot>/base_link``, and reports collisions,
+wall violations and command timeouts on ``/fleet/events`` (diagnostic_msgs/DiagnosticStatus)
+and in the log.
+"""
+
+from typing import Any
+
+from diagnostic_msgs.msg import DiagnosticStatus
+from geometry_msgs.msg import Twist, TwistStamped
+from nav_msgs.msg import Odometry as OdometryMsg
+import rclpy
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from tf2_ros import TransformBroadcaster
+
+from wpfcbf_ros.errors import ParameterError
+from wpfcbf_ros.nodes.logic import SetResult, SimulatorLogic
+from wpfcbf_ros.nodes.messages import FleetEvents, Odometry
+from wpfcbf_ros.nodes.status_codec import events_to_pairs
+from wpfcbf_ros.nodes.topics import cmd_vel_topic, EVENTS_TOPIC, odom_topic
+from wpfcbf_ros.params.schema import SIMULATOR
+from wpfcbf_ros.ros.conversions import (diagnostic, odometry_msg, transform_msg,
+                                        velocity_from_msg)
+from wpfcbf_ros.ros.parameters import declare_from_schema, validation_callback
+
+__all__ = ['UnicycleSimNode', 'main']
+
+
+class UnicycleSimNode(Node):
+    """The simulator node; ``kwargs`` go to ``rclpy.node.Node``."""
+
+    def __init__(self, **kwargs: Any) -> None:
+        super().__init__('unicycle_sim', **kwargs)
+        values = declare_from_schema(self, SIMULATOR)
+        try:
+            self.logic = SimulatorLogic(values)
+        except ParameterError as exc:
+            self.get_logger().fatal(f'invalid parameters: {exc}')
+            raise
+        self.add_on_set_parameters_callback(validation_callback(self.reject_parameters))
+        params = self.logic.params
+        names = self.logic.fleet.names
+        self.odom_publishers = {n: self.create_publisher(OdometryMsg, odom_topic(n), 10)
+                                for n in names}
+        self.events_publisher = self.create_publisher(DiagnosticStatus, EVENTS_TOPIC, 10)
+        self.tf_broadcaster = TransformBroadcaster(self)
+        twist_type = TwistStamped if params['cmd_vel_stamped'] else Twist
+        handlers = self.logic.subscriptions()
+        self.cmd_subscriptions = [
+            self.create_subscription(twist_type, cmd_vel_topic(n),
+                                     self._command(handlers[cmd_vel_topic(n)]), 10)
+            for n in names]
+        self.timer = self.create_timer(params['dt'] / params['real_time_factor'],
+                                       self.timer_callback)
+        self.publish(self.logic.odometry(0.0))
+        self.get_logger().info(f'simulating {len(names)} robots, dt = {params["dt"]:g} s')
+
+    def reject_parameters(self, values) -> SetResult:
+        """Reject every change: simulator parameters are fixed once the fleet runs."""
+        return SetResult(False, 'simulator parameters are fixed at start; restart the node')
+
+    def _command(self, handler):
+        def callback(msg) -> None:
+            handler(velocity_from_msg(msg, 0.0), 0.0)
+        return callback
+
+    def timer_callback(self) -> None:
+        """Integrate one step; publish odometry, TF and any rule violation."""
+        self.publish(self.logic.timer_callback(self.logic.fleet.time))
+
+    def publish(self, publications) -> None:
+        """Send the logic's publications as ROS messages."""
+        stamp = self.get_clock().now().to_msg()
+        transforms = []
+        for topic, message in publications:
+            if isinstance(message, Odometry):
+                robot = topic.strip('/').split('/')[0]
+                self.odom_publishers[robot].publish(odometry_msg(message, robot, stamp))
+                transforms.append(transform_msg(message, robot, stamp))
+            elif isinstance(message, FleetEvents):
+                self.report(message)
+        if transforms:
+            self.tf_broadcaster.sendTransform(transforms)
+
+    def report(self, events: FleetEvents) -> None:
+        """Log and publish collisions, wall violations and command timeouts."""
+        bad = bool(events.collisions or events.wall_violations)
+        text = (f'collisions: {list(events.collisions)}, wall violations: '
+                f'{list(events.wall_violations)}, timed out: {list(events.timed_out)}')
+        if bad:
+            self.get_logger().error(text)
+        else:
+            self.get_logger().warning(text, throttle_duration_sec=1.0)
+        level = DiagnosticStatus.ERROR if bad else DiagnosticStatus.WARN
+        self.events_publisher.publish(diagnostic('wpfcbf/unicycle_sim', text, level,
+                                                 events_to_pairs(events)))
+
+
+def main(args=None) -> None:
+    """Run the simulator node until SIGINT or shutdown."""
+    rclpy.init(args=args)
+    node = None
+    try:
+        node = UnicycleSimNode()
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+
+
+if __name__ == '__main__':
+    main()
