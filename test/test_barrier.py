@@ -151,3 +151,23 @@ def test_polar_centre_and_nan_are_reported_not_returned():
 def test_invalid_barrier_parameters_are_named(field, value, match):
     with pytest.raises(ParameterError, match=f'{field}: .*{match}'):
         WeightedPolarBarrier(**{**CASE, field: value})
+
+
+@pytest.mark.parametrize('kappa', [1.22, -0.8])
+@pytest.mark.parametrize('p', [2, 4, 6])
+def test_scalar_point_path_equals_the_vectorised_one(kappa, p):
+    b = WeightedPolarBarrier(kappa=kappa, sigma1=0.7, sigma2=0.2, sigma3=math.pi / 20, p=p,
+                             mu1=0.8, mu2=30.0)
+    rng = np.random.default_rng(1)
+    rx, ry, phi, phi_term = random_states(b, rng, 400)
+    state = b.evaluate(rx, ry, phi, phi_term, 0.05)
+    heading = b.outward_heading(rx, ry)
+    for k in range(len(rx)):
+        fixed = b.point(rx[k], ry[k], phi[k], 0.05, phi_term[k])
+        assert fixed.defined
+        np.testing.assert_allclose([fixed.value, fixed.lie_v, fixed.lie_omega],
+                                   [state.value[k], *state.lie[k]], rtol=1e-12, atol=1e-12)
+        assert b.point(rx[k], ry[k], phi[k], 0.05).phi_term == pytest.approx(heading[k])
+    assert b.point(0.0, 0.0, 0.3, 0.05).phi_term == pytest.approx(b.outward_heading(0.0, 0.0))
+    assert not b.point(*b.polar_centre, 0.0, 0.05).defined
+    assert not b.point(0.1, 0.1, math.nan, 0.05).defined

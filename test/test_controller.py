@@ -154,3 +154,16 @@ def test_simulator_and_supervisor_rules():
         validate_parameters(SUPERVISOR, {'eps2': 1.5})
     with pytest.raises(ParameterError, match='beta: .*> 1'):
         validate_parameters(SUPERVISOR, {'beta': 1.0})
+
+
+def test_qp_rows_are_the_problem_compute_solves():
+    c = FcbfController({'qp.solver': 'exact'})
+    pose, nbrs = CASE_POSES[2], CASE_POSES[:2] + CASE_POSES[3:]
+    a, lower, upper = c.qp_rows(pose, nbrs)
+    res = c.compute(pose, nbrs)
+    u = np.array([res.v, res.omega])
+    assert a.shape == (1 + res.neighbours_used + 4 + 2, 2)
+    assert np.all(a @ u >= lower - 1e-9) and np.all(a @ u <= upper + 1e-9)
+    assert a[0] @ u == pytest.approx(lower[0]) or res.v == res.omega == 0.0
+    with pytest.raises(ValueError, match='stops'):
+        c.qp_rows((math.nan, 0.0, 0.0))

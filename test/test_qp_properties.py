@@ -80,9 +80,11 @@ poses = st.tuples(st.floats(-1.4, 1.4), st.floats(-0.9, 0.9), st.floats(-math.pi
 
 @settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(pose=poses, neighbours=st.lists(poses, max_size=5), model=st.sampled_from(['wheel', 'box']),
-       gamma=st.floats(0.1, 5.0), rho=st.floats(0.0, 0.95))
-def test_optimal_answers_hold_every_row_and_match_quadprog(pose, neighbours, model, gamma, rho):
-    params = {'actuator.model': model, 'fcbf.gamma': gamma, 'fcbf.rho': rho}
+       gamma=st.floats(0.1, 5.0), rho=st.floats(0.0, 0.95),
+       solver=st.sampled_from(['osqp', 'exact']))
+def test_optimal_answers_hold_every_row_and_match_quadprog(pose, neighbours, model, gamma, rho,
+                                                           solver):
+    params = {'actuator.model': model, 'fcbf.gamma': gamma, 'fcbf.rho': rho, 'qp.solver': solver}
     ctl = FcbfController(params)
     if not ctl.barrier.is_defined(*virtual_point(*pose, 0.05)):
         return

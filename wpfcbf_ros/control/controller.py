@@ -21,9 +21,10 @@ from typing import Any, Dict, Iterable, Mapping, Optional, Sequence
 
 import numpy as np
 
+from wpfcbf_ros.control.exact_qp import ExactQp
 from wpfcbf_ros.control.qp import FcbfQp, QpSolution
-from wpfcbf_ros.control.rows import actuator_rows, fcbf_row, safety_rows, wall_rows
-from wpfcbf_ros.core.barrier import virtual_point, WeightedPolarBarrier
+from wpfcbf_ros.control.rows import actuator_rows, fcbf_row, nid_matrix, safety_rows, wall_rows
+from wpfcbf_ros.core.barrier import WeightedPolarBarrier
 from wpfcbf_ros.params.schema import CONTROLLER
 from wpfcbf_ros.params.validate import validate_parameters
 
@@ -105,8 +106,8 @@ class FcbfController:
 
     def __init__(self, params: Optional[Mapping[str, Any]] = None, strict: bool = False) -> None:
         self._params = validate_parameters(CONTROLLER, params or {}, strict=strict)
+        self._qp = None
         self._apply(self._params)
-        self._qp = FcbfQp(capacity=max(4, len(self._params['neighbours'])))
 
     @property
     def params(self) -> Dict[str, Any]:
@@ -125,6 +126,9 @@ class FcbfController:
         self._params = params
 
     def _apply(self, p: Mapping[str, Any]) -> None:
+        if self._qp is None or p['qp.solver'] != self._params['qp.solver']:
+            self._qp = ExactQp() if p['qp.solver'] == 'exact' else \
+                FcbfQp(capacity=max(4, len(p['neighbours'])))
         self._barrier = barrier_from_parameters(p)
         self._actuators = actuator_rows(p['actuator.model'], p['actuator.max_linear_speed'],
                                         p['actuator.base_length'],
@@ -157,34 +161,76 @@ class FcbfController:
         x, y, phi = (float(v) for v in pose)
         if not (math.isfinite(x) and math.isfinite(y) and math.isfinite(phi)):
             return self._stopped(start, f'non-finite pose {(x, y, phi)}')
+        if phi_term is not None and not math.isfinite(phi_term):
+            return self._stopped(start, f'non-finite phi_term {phi_term}')
+        if phi_term is None and p['heading.mode'] == 'fixed':
+            phi_term = p['heading.phi_term']
         l = p['nid.l']  # noqa: E741
-        r = np.array(virtual_point(x, y, phi, l))
-        if not self._barrier.is_defined(r[0], r[1]):
+        r = np.array((x + l * math.cos(phi), y + l * math.sin(phi)))
+        state = self._barrier.point(r[0], r[1], phi, l, phi_term)
+        if not state.defined:
             return self._stopped(start, 'virtual point on the polar centre, barrier undefined')
-        if phi_term is None:
-            phi_term = (float(self._barrier.outward_heading(r[0], r[1]))
-                        if p['heading.mode'] == 'gradient' else p['heading.phi_term'])
-        state = self._barrier.evaluate(r[0], r[1], phi, phi_term, l)
-        upsilon = float(state.value)
-        lie = np.asarray(state.lie, dtype=float)
-        others, ignored = self._neighbour_points(neighbours, r, l)
-        solution = self._qp.solve(
-            fcbf_row(lie, upsilon, p['fcbf.gamma'], p['fcbf.rho']),
-            safety_rows(r, phi, others, l, p['safety.distance'], p['safety.gamma']),
-            wall_rows(r, phi, l, self._bounds, p['arena.margin'], p['arena.gamma'])
-            if p['arena.enabled'] else None,
-            self._actuators)
-        return self._result(solution, upsilon, lie, float(phi_term), len(others), ignored,
+        upsilon, phi_term = state.value, state.phi_term
+        lie = np.array((state.lie_v, state.lie_omega))
+        diff, squared, ignored = self._neighbour_offsets(neighbours, r, l)
+        solution = self._qp.solve(*self._rows(lie, upsilon, r, phi, diff, squared))
+        return self._result(solution, upsilon, lie, float(phi_term), len(squared), ignored,
                             start)
 
-    def _neighbour_points(self, neighbours: Iterable[Sequence[float]], r: np.ndarray,
-                          l: float):  # noqa: E741
-        poses = np.asarray([tuple(n) for n in neighbours], dtype=float).reshape(-1, 3)
-        finite = np.all(np.isfinite(poses), axis=1)
-        poses = poses[finite]
-        points = np.stack(virtual_point(poses[:, 0], poses[:, 1], poses[:, 2], l), axis=-1)
-        near = np.hypot(*(points - r).T) <= self._params['safety.neighbour_radius']
-        return points[near], int(np.count_nonzero(~finite))
+    def _rows(self, lie, upsilon, r, phi, diff, squared):
+        """FCBF, safety, wall and actuator rows of one step (the QP's arguments)."""
+        p = self._params
+        nid = nid_matrix(phi, p['nid.l'])
+        walls = wall_rows(r, nid, self._bounds, p['arena.margin'], p['arena.gamma']) \
+            if p['arena.enabled'] else None
+        return (fcbf_row(lie, upsilon, p['fcbf.gamma'], p['fcbf.rho']),
+                safety_rows(diff, squared, nid, p['safety.distance'], p['safety.gamma']),
+                walls, self._actuators)
+
+    def qp_rows(self, pose: Sequence[float], neighbours: Iterable[Sequence[float]] = ()):
+        """
+        Return the all-hard QP that :meth:`compute` solves at this state, as dense arrays.
+
+        ``(A, lower, upper)`` with ``lower <= A u <= upper`` (infinite bounds where one-sided),
+        rows in the order FCBF, safety, walls, actuators; the objective is ``|u|^2``. For
+        inspection and for benchmarks against other solvers. Raises ValueError where
+        :meth:`compute` would stop (non-finite pose, polar centre).
+        """
+        p = self._params
+        x, y, phi = (float(v) for v in pose)
+        l = p['nid.l']  # noqa: E741
+        r = np.array((x + l * math.cos(phi), y + l * math.sin(phi)))
+        target = p['heading.phi_term'] if p['heading.mode'] == 'fixed' else None
+        state = self._barrier.point(r[0], r[1], phi, l, target)
+        if not (math.isfinite(x) and math.isfinite(y) and state.defined):
+            raise ValueError(f'no QP at pose {(x, y, phi)}: the controller stops there')
+        diff, squared, _ = self._neighbour_offsets(neighbours, r, l)
+        fcbf, safety, walls, (act, act_lo, act_hi) = self._rows(
+            np.array((state.lie_v, state.lie_omega)), state.value, r, phi, diff, squared)
+        rows = [fcbf[0][None, :], safety[0]] + ([walls[0]] if walls else []) + [act]
+        lower = [[fcbf[1]], safety[1]] + ([walls[1]] if walls else []) + [act_lo]
+        upper = np.full(sum(len(x) for x in lower[:-1]), np.inf)
+        return np.concatenate(rows), np.concatenate(lower), np.concatenate((upper, act_hi))
+
+    def _neighbour_offsets(self, neighbours: Iterable[Sequence[float]], r: np.ndarray,
+                           l: float):  # noqa: E741
+        """Differences r - r_j to the neighbours in range, their squared norms, # ignored."""
+        if not isinstance(neighbours, np.ndarray):
+            neighbours = list(neighbours)
+        poses = np.array(neighbours, dtype=float).reshape(-1, 3)
+        finite = np.isfinite(poses).all(axis=1)
+        ignored = len(poses) - int(np.count_nonzero(finite))
+        if ignored:
+            poses = poses[finite]
+        phi = poses[:, 2]
+        diff = np.empty((len(poses), 2))
+        diff[:, 0] = r[0] - poses[:, 0] - l * np.cos(phi)
+        diff[:, 1] = r[1] - poses[:, 1] - l * np.sin(phi)
+        squared = np.einsum('ij,ij->i', diff, diff)
+        near = squared <= self._params['safety.neighbour_radius'] ** 2
+        if not near.all():
+            diff, squared = diff[near], squared[near]
+        return diff, squared, ignored
 
     def _result(self, solution: QpSolution, upsilon: float, lie: np.ndarray, phi_term: float,
                 used: int, ignored: int, start: float) -> ControlResult:

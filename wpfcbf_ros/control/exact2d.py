@@ -17,15 +17,22 @@ Exact minimum-norm QP in two unknowns, by enumeration of active sets.
 
 ``min |u|^2 subject to G u >= h`` with ``u`` in R^2: a strictly convex problem whose optimum has
 at most two active rows, so it is one of: ``0``, the projection of 0 onto one row's line, or the
-intersection of two rows' lines. The feasible candidate of least norm is the optimum; none
-feasible means the problem is infeasible. Used to verify and repair OSQP's answers.
+intersection of two rows' lines. Candidates are tried in that order, which stops early:
+
+- a feasible projection onto the line of a row violated at 0 is the optimum (it minimises the
+  norm over that row's half-plane, a superset of the feasible set);
+- a two-row optimum ``u = l_i g_i + l_j g_j`` has ``|u|^2 = l_i h_i + l_j h_j > 0``, so one of its
+  rows is violated at 0: only such pairs are formed.
+
+The feasible candidate of least norm is the optimum; none feasible means infeasible.
 """
 
-from typing import Optional
+from typing import Optional, Tuple
 
 import numpy as np
 
-__all__ = ['min_norm_2d', 'one_sided']
+__all__ = ['min_norm_2d', 'min_norm_2d_batch', 'min_penalised_2d', 'min_penalised_2d_batch',
+           'one_sided']
 
 
 def one_sided(a: np.ndarray, lower: np.ndarray, upper: np.ndarray):
@@ -49,19 +56,160 @@ def min_norm_2d(g: np.ndarray, h: np.ndarray, tol: float = 1e-9) -> Optional[np.
     if np.any(~live & (h > tol)):
         return None
     g, h, norms = g[live], h[live], norms[live]
-    if not np.any(h > tol * norms):
+    violated = np.flatnonzero(h > tol * norms)
+    if violated.size == 0:
         return np.zeros(2)
-    singles = g * (h / norms**2)[:, None]
-    i, j = np.triu_indices(len(h), k=1)
+    margin = -tol * np.maximum(norms, 1.0)
+    singles = g[violated] * (h[violated] / norms[violated] ** 2)[:, None]
+    ok = np.all(singles @ g.T - h >= margin, axis=1)
+    if np.any(ok):
+        return singles[np.argmax(ok)]
+    i = np.repeat(violated, len(h))
+    j = np.tile(np.arange(len(h)), len(violated))
+    keep = (i != j) & ~((j < i) & np.isin(j, violated))      # each pair once
+    i, j = i[keep], j[keep]
     det = g[i, 0] * g[j, 1] - g[i, 1] * g[j, 0]
     ok = np.abs(det) > 1e-12 * norms[i] * norms[j]
     i, j, det = i[ok], j[ok], det[ok]
     pairs = np.stack(((h[i] * g[j, 1] - h[j] * g[i, 1]) / det,
                       (g[i, 0] * h[j] - g[j, 0] * h[i]) / det), axis=-1)
-    candidates = np.concatenate((singles, pairs))
-    slack = candidates @ g.T - h
-    feasible = np.all(slack >= -tol * np.maximum(norms, 1.0), axis=1)
+    feasible = np.all(pairs @ g.T - h >= margin, axis=1)
     if not np.any(feasible):
         return None
-    candidates = candidates[feasible]
-    return candidates[np.argmin(np.einsum('ij,ij->i', candidates, candidates))]
+    pairs = pairs[feasible]
+    return pairs[np.argmin(np.einsum('ij,ij->i', pairs, pairs))]
+
+
+def min_penalised_2d(a: np.ndarray, b: float, weight: float, g: np.ndarray, h: np.ndarray,
+                     tol: float = 1e-9) -> Optional[np.ndarray]:
+    """
+    Return the optimum of ``min |u|^2 + weight (b - a u)^2 s.t. g u >= h``, or None.
+
+    The FCBF-relaxed rung once the hard problem is infeasible: then the relaxed row is active
+    with a positive slack ``delta = b - a u``. With ``Q = I + w a a^T = L L^T`` and the
+    unconstrained optimum ``u* = w b a / (1 + w |a|^2)``, ``z = L^T (u - u*)`` turns the problem
+    into :func:`min_norm_2d` in z.
+    """
+    w = weight
+    u_star = (w * b / (1.0 + w * (a @ a))) * a
+    q11, q12, q22 = 1.0 + w * a[0] ** 2, w * a[0] * a[1], 1.0 + w * a[1] ** 2
+    l11 = np.sqrt(q11)
+    l21 = q12 / l11
+    l22 = np.sqrt(q22 - l21**2)
+    m = np.array([[1.0 / l11, -l21 / (l11 * l22)], [0.0, 1.0 / l22]])   # L^-T
+    z = min_norm_2d(g @ m, h - g @ u_star, tol)
+    return None if z is None else u_star + m @ z
+
+
+#: Robots solved together in the pair stage of :func:`min_norm_2d_batch` (bounds memory).
+PAIR_CHUNK = 256
+
+
+def min_norm_2d_batch(g: np.ndarray, h: np.ndarray,
+                      tol: float = 1e-9) -> Tuple[np.ndarray, np.ndarray]:
+    """
+    Solve :func:`min_norm_2d` for many robots at once: ``g`` (n, m, 2), ``h`` (n, m).
+
+    Rows with ``g = 0`` and ``h < 0`` pad robots with fewer rows. The same staged enumeration:
+    robots whose rows all hold at 0; then the projection onto each robot's most violated row
+    (``max h_k / |g_k|`` is a lower bound on ``|u|``, so when that projection is feasible it is
+    the optimum); then every violated row's projection; then the pairs of each robot's two most
+    violated rows with every row, a candidate accepted when feasible with non-negative KKT
+    multipliers (``u = l_i g_i + l_j g_j``, ``l >= 0``: optimal); then all pairs (in chunks of
+    ``PAIR_CHUNK`` robots). Returns ``u`` (n, 2) and ``feasible`` (n,); ``u`` is 0 where
+    infeasible.
+    """
+    n, m, _ = g.shape
+    norms = np.hypot(g[..., 0], g[..., 1])
+    live = norms > 1e-12
+    infeasible = np.any(~live & (h > tol), axis=1)
+    scale = np.where(live, norms, 1.0)
+    violated = live & (h > tol * norms)
+    margin = -tol * np.maximum(norms, 1.0)
+    u = np.zeros((n, 2))
+    solved = ~violated.any(axis=1) & ~infeasible
+    rest = np.flatnonzero(~solved & ~infeasible)
+    if rest.size:
+        worst = np.argmax(np.where(violated[rest], h[rest] / scale[rest], -np.inf), axis=1)
+        gw = g[rest, worst]
+        cand = gw * (h[rest, worst] / scale[rest, worst] ** 2)[:, None]
+        ok = np.all(np.einsum('rjd,rd->rj', g[rest], cand) - h[rest] >= margin[rest], axis=1)
+        u[rest[ok]] = cand[ok]
+        solved[rest[ok]] = True
+    rest = np.flatnonzero(~solved & ~infeasible)
+    if rest.size:
+        gs, hs, vs, ms = g[rest], h[rest], violated[rest], margin[rest]
+        singles = gs * (hs / scale[rest] ** 2)[..., None]
+        values = np.matmul(singles, gs.transpose(0, 2, 1)) - hs[:, None, :]
+        ok = np.all(values >= ms[:, None, :], axis=2) & vs
+        found = ok.any(axis=1)
+        pick = np.argmax(ok, axis=1)
+        hit = rest[found]
+        u[hit] = singles[found, pick[found]]
+        solved[hit] = True
+    rest = np.flatnonzero(~solved & ~infeasible)
+    if rest.size and m > 2:
+        hit, cand = _kkt_pairs(g[rest], h[rest], scale[rest], violated[rest], margin[rest], tol)
+        u[rest[hit]] = cand[hit]
+        solved[rest[hit]] = True
+    rest = np.flatnonzero(~solved & ~infeasible)
+    i, j = np.triu_indices(m, k=1)
+    for start in range(0, rest.size, PAIR_CHUNK):
+        chunk = rest[start:start + PAIR_CHUNK]
+        gs, hs, ns, vs, ms = g[chunk], h[chunk], scale[chunk], violated[chunk], margin[chunk]
+        det = gs[:, i, 0] * gs[:, j, 1] - gs[:, i, 1] * gs[:, j, 0]
+        valid = (np.abs(det) > 1e-12 * ns[:, i] * ns[:, j]) & (vs[:, i] | vs[:, j])
+        det = np.where(valid, det, 1.0)
+        pairs = np.stack(((hs[:, i] * gs[:, j, 1] - hs[:, j] * gs[:, i, 1]) / det,
+                          (gs[:, i, 0] * hs[:, j] - gs[:, j, 0] * hs[:, i]) / det), axis=-1)
+        values = np.matmul(pairs, gs.transpose(0, 2, 1)) - hs[:, None, :]
+        ok = np.all(values >= ms[:, None, :], axis=2) & valid
+        size = np.where(ok, np.einsum('rpd,rpd->rp', pairs, pairs), np.inf)
+        best = np.argmin(size, axis=1)
+        found = np.isfinite(size[np.arange(len(chunk)), best])
+        u[chunk[found]] = pairs[found, best[found]]
+        solved[chunk[found]] = True
+    return u, solved
+
+
+def _kkt_pairs(g, h, scale, violated, margin, tol):
+    """Intersections of each robot's two most violated rows with every row, KKT-checked."""
+    r, m, _ = g.shape
+    order = np.argsort(np.where(violated, -h / scale, np.inf), axis=1)[:, :2]
+    i = np.repeat(order, m, axis=1)                        # (r, 2m)
+    j = np.tile(np.arange(m), (r, 2))
+    rows = np.arange(r)[:, None]
+    gi, gj, hi, hj = g[rows, i], g[rows, j], h[rows, i], h[rows, j]
+    det = gi[..., 0] * gj[..., 1] - gi[..., 1] * gj[..., 0]
+    valid = (np.abs(det) > 1e-12 * scale[rows, i] * scale[rows, j]) & violated[rows, i]
+    det = np.where(valid, det, 1.0)
+    cand = np.stack(((hi * gj[..., 1] - hj * gi[..., 1]) / det,
+                     (gi[..., 0] * hj - gj[..., 0] * hi) / det), axis=-1)
+    lam_i = (cand[..., 0] * gj[..., 1] - cand[..., 1] * gj[..., 0]) / det
+    lam_j = (gi[..., 0] * cand[..., 1] - gi[..., 1] * cand[..., 0]) / det
+    values = np.matmul(cand, g.transpose(0, 2, 1)) - h[:, None, :]
+    ok = valid & (lam_i >= -tol) & (lam_j >= -tol) & np.all(values >= margin[:, None, :], axis=2)
+    found = ok.any(axis=1)
+    pick = np.argmax(ok, axis=1)
+    return found, cand[np.arange(r), pick]
+
+
+def min_penalised_2d_batch(a: np.ndarray, b: np.ndarray, weight: float, g: np.ndarray,
+                           h: np.ndarray,
+                           tol: float = 1e-9) -> Tuple[np.ndarray, np.ndarray]:
+    """Solve :func:`min_penalised_2d` for many robots: ``a`` (n, 2), ``b`` (n,), rows as above."""
+    w = weight
+    u_star = (w * b / (1.0 + w * np.einsum('nd,nd->n', a, a)))[:, None] * a
+    q11 = 1.0 + w * a[:, 0] ** 2
+    q12 = w * a[:, 0] * a[:, 1]
+    q22 = 1.0 + w * a[:, 1] ** 2
+    l11 = np.sqrt(q11)
+    l21 = q12 / l11
+    l22 = np.sqrt(q22 - l21**2)
+    m = np.zeros((len(a), 2, 2))                   # L^-T per robot
+    m[:, 0, 0] = 1.0 / l11
+    m[:, 0, 1] = -l21 / (l11 * l22)
+    m[:, 1, 1] = 1.0 / l22
+    z, ok = min_norm_2d_batch(np.einsum('nmd,nde->nme', g, m),
+                              h - np.einsum('nmd,nd->nm', g, u_star), tol)
+    return u_star + np.einsum('nde,ne->nd', m, z), ok

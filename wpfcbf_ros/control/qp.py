@@ -40,13 +40,17 @@ from scipy import sparse
 
 from wpfcbf_ros.control.exact2d import min_norm_2d, one_sided
 
-__all__ = ['ROW_TOLERANCE', 'STATUSES', 'FcbfQp', 'QpSolution']
+__all__ = ['FCBF_WEIGHT', 'ROW_TOLERANCE', 'SAFETY_WEIGHT', 'STATUSES', 'FcbfQp', 'QpSolution']
 
 #: Statuses of an answer, from best to worst.
 STATUSES = ('optimal', 'fcbf_relaxed', 'safety_relaxed', 'stopped')
 
 #: Hard rows hold to this absolute tolerance in every accepted answer.
 ROW_TOLERANCE = 1e-6
+
+#: Penalties of the FCBF slack and of the (much heavier) safety slack.
+FCBF_WEIGHT = 1e4
+SAFETY_WEIGHT = 1e8
 
 #: OSQP statuses whose iterate may still be usable: it is kept only if its rows verify.
 _USABLE = (osqp.SolverStatus.OSQP_SOLVED, osqp.SolverStatus.OSQP_SOLVED_INACCURATE,
@@ -81,8 +85,8 @@ class FcbfQp:
     N_WALLS = 4
     N_ACTUATOR = 2
 
-    def __init__(self, capacity: int = 8, fcbf_weight: float = 1e4,
-                 safety_weight: float = 1e8) -> None:
+    def __init__(self, capacity: int = 8, fcbf_weight: float = FCBF_WEIGHT,
+                 safety_weight: float = SAFETY_WEIGHT) -> None:
         self._weights = (fcbf_weight, safety_weight)
         self._setup(max(1, int(capacity)))
 

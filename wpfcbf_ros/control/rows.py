@@ -20,11 +20,12 @@ moves as ``r_dot = R(phi) L u`` with ``R(phi) L = [[cos phi, -l sin phi], [sin p
 so a direction ``d`` gives the row ``d^T R(phi) L = (d . (cos, sin), l d . (-sin, cos))``.
 """
 
+import math
 from typing import Tuple
 
 import numpy as np
 
-__all__ = ['WALL_NORMALS', 'actuator_rows', 'fcbf_row', 'safety_rows', 'wall_rows']
+__all__ = ['WALL_NORMALS', 'actuator_rows', 'fcbf_row', 'nid_matrix', 'safety_rows', 'wall_rows']
 
 #: Outward normals of the walls x <= xmax, x >= xmin, y <= ymax, y >= ymin.
 WALL_NORMALS = np.array([[1.0, 0.0], [-1.0, 0.0], [0.0, 1.0], [0.0, -1.0]])
@@ -34,11 +35,10 @@ WALL_NORMALS = np.array([[1.0, 0.0], [-1.0, 0.0], [0.0, 1.0], [0.0, -1.0]])
 ACTUATOR_MARGIN = 1e-6
 
 
-def _through_nid(directions: np.ndarray, phi: float, l: float) -> np.ndarray:  # noqa: E741
-    """Rows ``d^T R(phi) L`` for directions d of shape (m, 2)."""
-    c, s = np.cos(phi), np.sin(phi)
-    return np.stack((directions[:, 0] * c + directions[:, 1] * s,
-                     l * (directions[:, 1] * c - directions[:, 0] * s)), axis=-1)
+def nid_matrix(phi: float, l: float) -> np.ndarray:  # noqa: E741
+    """Return ``R(phi) L = [[cos, -l sin], [sin, l cos]]``; rows are ``d^T R(phi) L``."""
+    c, s = math.cos(phi), math.sin(phi)
+    return np.array(((c, -l * s), (s, l * c)))
 
 
 def fcbf_row(lie: np.ndarray, upsilon: float, gamma: float,
@@ -47,29 +47,29 @@ def fcbf_row(lie: np.ndarray, upsilon: float, gamma: float,
     return lie, float(-gamma * np.sign(upsilon) * abs(upsilon) ** rho)
 
 
-def safety_rows(r: np.ndarray, phi: float, others: np.ndarray, l: float,  # noqa: E741
-                distance: float, gamma: float) -> Tuple[np.ndarray, np.ndarray]:
+def safety_rows(diff: np.ndarray, squared: np.ndarray, nid: np.ndarray, distance: float,
+                gamma: float) -> Tuple[np.ndarray, np.ndarray]:
     """
     Pairwise certificates, each neighbour sharing half the effort.
 
-    ``2 (r_i - r_j)^T R(phi_i) L u >= -(gamma / 2) (|r_i - r_j|^2 - distance^2)`` for the
-    neighbours' virtual points ``others`` (m, 2).
+    ``2 (r_i - r_j)^T R(phi_i) L u >= -(gamma / 2) (|r_i - r_j|^2 - distance^2)``, from the
+    differences ``diff = r_i - r_j`` (m, 2) of the virtual points, their squared norms and
+    ``nid = R(phi_i) L`` (:func:`nid_matrix`).
     """
-    diff = r[None, :] - others
-    h = np.einsum('ij,ij->i', diff, diff) - distance**2
-    return 2.0 * _through_nid(diff, phi, l), -0.5 * gamma * h
+    return 2.0 * (diff @ nid), -0.5 * gamma * (squared - distance**2)
 
 
-def wall_rows(r: np.ndarray, phi: float, l: float, bounds: np.ndarray,  # noqa: E741
-              margin: float, gamma: float) -> Tuple[np.ndarray, np.ndarray]:
+def wall_rows(r: np.ndarray, nid: np.ndarray, bounds: np.ndarray, margin: float,
+              gamma: float) -> Tuple[np.ndarray, np.ndarray]:
     """
     Arena walls: ``-n^T R(phi) L u >= -gamma (b - margin - n^T r)`` for the four walls.
 
-    ``bounds`` is (xmin, xmax, ymin, ymax); wall offsets are ``b = (xmax, -xmin, ymax, -ymin)``.
+    ``bounds`` is (xmin, xmax, ymin, ymax); wall offsets are ``b = (xmax, -xmin, ymax, -ymin)``;
+    ``nid = R(phi) L``.
     """
-    offsets = np.array([bounds[1], -bounds[0], bounds[3], -bounds[2]])
+    offsets = np.array((bounds[1], -bounds[0], bounds[3], -bounds[2]))
     h = offsets - margin - WALL_NORMALS @ r
-    return -_through_nid(WALL_NORMALS, phi, l), -gamma * h
+    return -(WALL_NORMALS @ nid), -gamma * h
 
 
 def actuator_rows(model: str, max_linear_speed: float, base_length: float,

@@ -22,7 +22,7 @@ the whole fleet is evaluated in one call. Positions are those of the *virtual po
 
 from dataclasses import dataclass
 import math
-from typing import NamedTuple, Tuple
+from typing import NamedTuple, Optional, Tuple
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -30,7 +30,7 @@ from numpy.typing import ArrayLike
 from wpfcbf_ros.core.angles import wrap_angle
 from wpfcbf_ros.errors import BarrierDomainError, ParameterError
 
-__all__ = ['BarrierState', 'WeightedPolarBarrier', 'virtual_point']
+__all__ = ['BarrierState', 'PointState', 'WeightedPolarBarrier', 'virtual_point']
 
 #: Below this polar radius R_G the barrier is reported undefined (the polar centre).
 POLAR_CENTRE_TOLERANCE = 1e-9
@@ -62,6 +62,24 @@ class BarrierState(NamedTuple):
     value: np.ndarray
     gradient: np.ndarray
     lie: np.ndarray
+
+
+class PointState(NamedTuple):
+    """
+    One robot's barrier evaluation (plain floats), from :meth:`WeightedPolarBarrier.point`.
+
+    ``defined`` is False at the polar centre or on non-finite input; the other fields are
+    then 0.
+    """
+
+    defined: bool
+    value: float
+    lie_v: float
+    lie_omega: float
+    phi_term: float
+
+
+_UNDEFINED = PointState(False, 0.0, 0.0, 0.0, 0.0)
 
 
 @dataclass(frozen=True)
@@ -219,7 +237,8 @@ class WeightedPolarBarrier:
         return self.abs_kappa - s ** (1.0 / p)
 
     def evaluate(self, rx: ArrayLike, ry: ArrayLike, phi: ArrayLike, phi_term: ArrayLike,
-                 l: float) -> BarrierState:  # noqa: E741
+                 l: float, mu1: ArrayLike = None,  # noqa: E741
+                 mu2: ArrayLike = None) -> BarrierState:
         """
         Upsilon, its gradient and its Lie derivative in one pass (the controller's call).
 
@@ -227,18 +246,22 @@ class WeightedPolarBarrier:
         ``dU/dz = -(1/p) S^(1/p - 1) dS/dz = -(mu1 (a/n)^(p-1) da/dz + mu1 (b/n)^(p-1) db/dz
         + mu2 (c/n)^(p-1) dc/dz)``, a form that stays finite as S -> 0; the gradient is 0 where
         S = 0. ``L_g Upsilon = [dU/dr . R(phi) e1, l dU/dr . R(phi) e2 + dU/dphi]`` (eq. 9, 12).
+        ``mu1`` and ``mu2`` (arrays broadcasting with the state) override the barrier's weights,
+        so robots in different stages of Algorithm 1 are evaluated in one call.
         """
         a, b, grad_a, grad_b = self._polar_terms(rx, ry)
         c = self._heading_term(phi, phi_term)
         a, b, c = np.broadcast_arrays(a, b, c)
         p = self.p
-        s = self.mu1 * (a**p + b**p) + self.mu2 * c**p
+        mu1 = self.mu1 if mu1 is None else np.asarray(mu1, dtype=float)
+        mu2 = self.mu2 if mu2 is None else np.asarray(mu2, dtype=float)
+        s = mu1 * (a**p + b**p) + mu2 * c**p
         norm = s ** (1.0 / p)
         positive = norm > 0.0
         safe = np.where(positive, norm, 1.0)
-        wa = np.where(positive, self.mu1 * (a / safe) ** (p - 1), 0.0)
-        wb = np.where(positive, self.mu1 * (b / safe) ** (p - 1), 0.0)
-        wc = np.where(positive, self.mu2 * (c / safe) ** (p - 1), 0.0)
+        wa = np.where(positive, mu1 * (a / safe) ** (p - 1), 0.0)
+        wb = np.where(positive, mu1 * (b / safe) ** (p - 1), 0.0)
+        wc = np.where(positive, mu2 * (c / safe) ** (p - 1), 0.0)
         grad_r = -(wa[..., None] * grad_a + wb[..., None] * grad_b)
         grad_phi = -wc * (self.abs_kappa / self.sigma3)
         gradient = np.concatenate((grad_r, grad_phi[..., None]), axis=-1)
@@ -247,6 +270,57 @@ class WeightedPolarBarrier:
         lie_v = grad_r[..., 0] * cos + grad_r[..., 1] * sin
         lie_w = l * (-grad_r[..., 0] * sin + grad_r[..., 1] * cos) + grad_phi
         return BarrierState(self.abs_kappa - norm, gradient, np.stack((lie_v, lie_w), axis=-1))
+
+    def point(self, rx: float, ry: float, phi: float, l: float,  # noqa: E741
+              phi_term: Optional[float] = None) -> PointState:
+        """
+        Evaluate Upsilon and L_g Upsilon at one state, in one pass on plain floats.
+
+        The controller's hot path: the same formulas as :meth:`evaluate` (and, when
+        ``phi_term`` is None, the target heading of :meth:`outward_heading`), without numpy's
+        per-call overhead on scalars. Never raises: an undefined point gives ``defined=False``.
+        """
+        k = self.kappa
+        gx, gy = k * rx, k * ry + 1.0
+        radius = math.hypot(gx, gy)
+        if not (math.isfinite(radius) and math.isfinite(phi) and radius > POLAR_CENTRE_TOLERANCE):
+            return _UNDEFINED
+        p = self.p
+        a = (radius - 1.0) / self.sigma2
+        theta = math.atan2(gy if k > 0 else -gy, abs(k) * rx)
+        rel = theta - self.theta0
+        rel = math.pi - (math.pi - rel) % (2.0 * math.pi)
+        b = rel / self.sigma1
+        # grad a = kappa Gamma / (sigma2 R) ; grad b = kappa (-Gamma_y, Gamma_x) / (sigma1 R^2)
+        sa = k / (self.sigma2 * radius)
+        sb = k / (self.sigma1 * radius * radius)
+        if phi_term is None:
+            omega = (a**p + b**p) ** (1.0 / p)
+            if omega > 0.0:
+                wa, wb = (a / omega) ** (p - 1), (b / omega) ** (p - 1)
+                ox, oy = wa * sa * gx - wb * sb * gy, wa * sa * gy + wb * sb * gx
+            else:
+                ox, oy = 0.0, 0.0
+            if math.hypot(ox, oy) <= 1e-12:
+                ox, oy = sa * gx, sa * gy
+            phi_term = math.atan2(oy, ox)
+        elif not math.isfinite(phi_term):
+            return _UNDEFINED
+        err = phi - phi_term
+        err = math.pi - (math.pi - err) % (2.0 * math.pi)
+        c = self.abs_kappa * err / self.sigma3
+        norm = (self.mu1 * (a**p + b**p) + self.mu2 * c**p) ** (1.0 / p)
+        if norm > 0.0:
+            wa = self.mu1 * (a / norm) ** (p - 1)
+            wb = self.mu1 * (b / norm) ** (p - 1)
+            grad_x = -(wa * sa * gx - wb * sb * gy)
+            grad_y = -(wa * sa * gy + wb * sb * gx)
+            grad_phi = -self.mu2 * (c / norm) ** (p - 1) * (self.abs_kappa / self.sigma3)
+        else:
+            grad_x = grad_y = grad_phi = 0.0
+        cos, sin = math.cos(phi), math.sin(phi)
+        return PointState(True, self.abs_kappa - norm, grad_x * cos + grad_y * sin,
+                          l * (grad_y * cos - grad_x * sin) + grad_phi, phi_term)
 
     def gradient(self, rx: ArrayLike, ry: ArrayLike, phi: ArrayLike,
                  phi_term: ArrayLike) -> np.ndarray:

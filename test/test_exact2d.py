@@ -1,0 +1,94 @@
+# Copyright 2026 The wpfcbf_ros authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""The exact two-unknown QP solvers against quadprog on random instances."""
+
+from hypothesis import given, settings, strategies as st
+import numpy as np
+import pytest
+
+from wpfcbf_ros.control.exact2d import (min_norm_2d, min_norm_2d_batch, min_penalised_2d,
+                                        min_penalised_2d_batch)
+
+quadprog = pytest.importorskip('quadprog', reason='quadprog is the independent QP oracle')
+
+
+def reference(hess, lin, g, h):
+    try:
+        return quadprog.solve_qp(hess, -lin, g.T, h, 0)[0]
+    except ValueError:
+        return None
+
+
+@settings(max_examples=400, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), rows=st.integers(1, 25))
+def test_min_norm_matches_quadprog(seed, rows):
+    rng = np.random.default_rng(seed)
+    g = rng.normal(size=(rows, 2))
+    h = rng.normal(size=rows) - 0.3
+    u = min_norm_2d(g, h)
+    ref = reference(2 * np.eye(2), np.zeros(2), g, h)
+    if ref is None or np.any(g @ ref < h - 1e-9):
+        assert u is None
+    else:
+        assert u is not None
+        np.testing.assert_allclose(u, ref, atol=1e-7)
+
+
+@settings(max_examples=300, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), rows=st.integers(1, 12))
+def test_penalised_matches_quadprog(seed, rows):
+    rng = np.random.default_rng(seed)
+    a = rng.normal(size=2) * 5
+    b = abs(rng.normal()) + 0.1
+    g = rng.normal(size=(rows, 2))
+    h = rng.normal(size=rows) - 0.5
+    w = 1e3
+    u = min_penalised_2d(a, b, w, g, h)
+    # |u|^2 + w (b - a u)^2 = u^T (I + w a a^T) u - 2 w b a u + const
+    ref = reference(2 * (np.eye(2) + w * np.outer(a, a)), -2 * w * b * a, g, h)
+    if ref is None or np.any(g @ ref < h - 1e-9):
+        assert u is None
+    else:
+        np.testing.assert_allclose(u, ref, atol=1e-6)
+
+
+def test_zero_rows_only_test_feasibility():
+    assert min_norm_2d(np.zeros((1, 2)), np.array([1.0])) is None
+    np.testing.assert_array_equal(min_norm_2d(np.zeros((1, 2)), np.array([-1.0])), [0.0, 0.0])
+
+
+@pytest.mark.parametrize('seed, m', [(8, 9), (9, 5), (10, 16), (11, 28)])
+def test_batch_solvers_equal_the_single_ones(seed, m):
+    rng = np.random.default_rng(seed)
+    n = 300
+    g = rng.normal(size=(n, m, 2))
+    h = rng.normal(size=(n, m)) - 0.4
+    h[: n // 2] -= 1.5                 # a looser half: both feasible and infeasible instances
+    g[:, -2:] = 0.0                    # padding rows
+    h[:, -2:] = -1.0
+    u, ok = min_norm_2d_batch(g, h)
+    a = rng.normal(size=(n, 2)) * 3
+    b = np.abs(rng.normal(size=n)) + 0.1
+    up, okp = min_penalised_2d_batch(a, b, 1e3, g, h)
+    for k in range(n):
+        single = min_norm_2d(g[k], h[k])
+        assert ok[k] == (single is not None)
+        if single is not None:
+            np.testing.assert_allclose(u[k], single, atol=1e-9)
+        pen = min_penalised_2d(a[k], b[k], 1e3, g[k], h[k])
+        assert okp[k] == (pen is not None)
+        if pen is not None:
+            np.testing.assert_allclose(up[k], pen, atol=1e-9)
+    assert ok.any() and (~ok).any()
