@@ -255,3 +255,18 @@ def test_same_seed_same_metrics():
     first = metrics(4)
     assert first == metrics(4)
     assert first != metrics(5)
+
+
+def test_large_fleets_find_the_same_collisions_with_a_tree():
+    rng = np.random.default_rng(2)
+    poses = np.column_stack([rng.uniform(0, 4, 200), rng.uniform(0, 4, 200),
+                             rng.uniform(-3, 3, 200)])
+    big = fleet(poses.tolist(), **{'arena.enabled': False})
+    assert big._pairs is None
+    pairs, distance = big.collisions()
+    c = big.collision_centres()
+    d = np.hypot(*(c[:, None] - c[None, :]).transpose(2, 0, 1))
+    i, j = np.triu_indices(200, k=1)
+    expected = {(a, b) for a, b in zip(i, j, strict=True) if d[a, b] < 0.135}
+    assert set(pairs) == expected and expected
+    assert distance == pytest.approx(d[i, j].min())

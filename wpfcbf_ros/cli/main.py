@@ -18,7 +18,7 @@ import argparse
 import sys
 from typing import List, Optional
 
-from wpfcbf_ros.cli import case_study
+from wpfcbf_ros.cli import bench, case_study
 from wpfcbf_ros.errors import ParameterError
 
 __all__ = ['main']
@@ -32,6 +32,9 @@ def build_parser() -> argparse.ArgumentParser:
     case = sub.add_parser('case-study', help="run the paper's six-robot case study")
     case_study.add_arguments(case)
     case.set_defaults(run=case_study.main)
+    bench_parser = sub.add_parser('bench', help='benchmark the controller and the fleet step')
+    bench.add_arguments(bench_parser)
+    bench_parser.set_defaults(run=bench.main)
     return parser
 
 

@@ -25,12 +25,16 @@ from dataclasses import dataclass
 from typing import Any, Mapping, Sequence, Tuple
 
 import numpy as np
+from scipy.spatial import cKDTree
 
 from wpfcbf_ros.core.angles import wrap_angle
 from wpfcbf_ros.params.schema import SIMULATOR
 from wpfcbf_ros.params.validate import validate_parameters
 
 __all__ = ['StepReport', 'UnicycleFleet']
+
+#: Above this many robots, pairs are found with a k-d tree instead of all pairs.
+ALL_PAIRS_LIMIT = 64
 
 
 @dataclass(frozen=True)
@@ -86,7 +90,7 @@ class UnicycleFleet:
         self.command_time = np.full(n, -np.inf)
         self.applied = np.zeros((n, 2))
         self.time = 0.0
-        self._pairs = np.triu_indices(n, k=1)
+        self._pairs = np.triu_indices(n, k=1) if n <= ALL_PAIRS_LIMIT else None
 
     def set_command(self, index: int, v: float, omega: float, stamp: float) -> None:
         """Store robot ``index``'s command, received at simulated time ``stamp``."""
@@ -94,6 +98,12 @@ class UnicycleFleet:
             v, omega = 0.0, 0.0
         self.commands[index] = (v, omega)
         self.command_time[index] = stamp
+
+    def set_commands(self, v: np.ndarray, omega: np.ndarray, stamp: float) -> None:
+        """Store every robot's command at once (non-finite commands become zero)."""
+        commands = np.stack((v, omega), axis=-1)
+        self.commands[:] = np.where(np.isfinite(commands).all(axis=1)[:, None], commands, 0.0)
+        self.command_time[:] = stamp
 
     def saturate(self, commands: np.ndarray) -> np.ndarray:
         """Apply the actuator limits to commands (N, 2); the wheel model keeps the turn ratio."""
@@ -137,12 +147,18 @@ class UnicycleFleet:
 
     def collisions(self) -> Tuple[Tuple[Tuple[int, int], ...], float]:
         """Pairs closer than ``collision.distance`` and the smallest pair distance."""
-        i, j = self._pairs
-        if len(i) == 0:
+        if len(self.names) < 2:
             return (), float('inf')
         c = self.collision_centres()
+        limit = self.params['collision.distance']
+        if self._pairs is None:
+            tree = cKDTree(c)
+            close = tree.query_pairs(np.nextafter(limit, 0.0), output_type='ndarray')
+            nearest = tree.query(c, k=2)[0][:, 1]
+            return tuple(map(tuple, close.tolist())), float(nearest.min())
+        i, j = self._pairs
         d = np.hypot(*(c[i] - c[j]).T)
-        hit = d < self.params['collision.distance']
+        hit = d < limit
         return tuple(zip(i[hit].tolist(), j[hit].tolist(), strict=True)), float(d.min())
 
     def wall_violations(self) -> Tuple[int, ...]:

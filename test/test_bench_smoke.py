@@ -1,0 +1,40 @@
+# Copyright 2026 The wpfcbf_ros authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""A short run of the benchmark suite (tiny sizes) so that it cannot rot; no timing asserted."""
+
+import json
+
+import pytest
+
+from wpfcbf_ros.benchmarks.suite import format_table, run_suite
+
+pytest.importorskip('cvxopt', reason='cvxopt runs the centralised baseline (bench extra)')
+
+
+def test_benchmark_suite_runs_and_writes_bench_json(tmp_path):
+    result = run_suite(quick=True, out=tmp_path, per_robot_calls=5, fleet_sizes=(6, 30),
+                       baseline_sizes=(6,))
+    written = json.loads((tmp_path / 'bench.json').read_text())
+    assert written == json.loads(json.dumps(result))
+    assert {'machine', 'per_robot', 'fleet', 'baselines', 'goals', 'memory'} <= set(written)
+    solvers = {r['solver'] for r in written['per_robot']}
+    assert {'compute/osqp', 'compute/exact', 'osqp_fresh', 'exact2d'} <= solvers
+    assert {r['neighbours'] for r in written['per_robot']} == {0, 5, 19}
+    assert [r['robots'] for r in written['fleet']] == [6, 30]
+    for row in written['fleet']:
+        assert row['median_ms'] > 0 and row['realtime_factor'] > 0
+    assert written['baselines']['centralised_cvxopt'][0]['robots'] == 6
+    assert 'centralised_over_fleet_at_6' in written['goals']
+    assert 'fleet step' not in format_table(result) and 'goals' in format_table(result)

@@ -1,0 +1,141 @@
+# Copyright 2026 The wpfcbf_ros authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The benchmark suite behind ``wpfcbf bench``.
+
+Every figure is a median and a p99 after a warm-up, every comparison is measured in the same
+run, and the goals of the benchmark issue are reported as ratios.
+"""
+
+import json
+import os
+from pathlib import Path
+import platform
+import subprocess
+import sys
+from typing import Any, Callable, Dict, Optional, Sequence
+
+import numpy as np
+import osqp
+import scipy
+
+from wpfcbf_ros.benchmarks.centralised import centralised_certificate
+from wpfcbf_ros.benchmarks.fleet_step import fleet_layout
+from wpfcbf_ros.benchmarks.per_robot import per_robot_benchmark
+from wpfcbf_ros.benchmarks.timing import measure
+
+__all__ = ['format_table', 'machine', 'run_suite']
+
+
+def machine() -> Dict[str, Any]:
+    """Describe the machine and the libraries measured."""
+    cpu = platform.processor()
+    try:
+        with open('/proc/cpuinfo') as f:
+            cpu = next(line.split(':', 1)[1].strip() for line in f
+                       if line.startswith('model name'))
+    except (OSError, StopIteration):
+        pass
+    return {'cpu': cpu, 'cores': os.cpu_count(), 'system': platform.platform(),
+            'python': platform.python_version(), 'numpy': np.__version__,
+            'scipy': scipy.__version__, 'osqp': osqp.__version__}
+
+
+def _fleet_row(robots: int, steps: int) -> Dict[str, float]:
+    """Measure one fleet size in a fresh process (its peak RSS is then its own)."""
+    out = subprocess.run([sys.executable, '-m', 'wpfcbf_ros.benchmarks.fleet_step', str(robots),
+                          str(steps)], check=True, capture_output=True, text=True)
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+def _centralised_row(robots: int, calls: int) -> Dict[str, float]:
+    poses, _ = fleet_layout(robots)
+    positions = poses[:, :2] + 0.05 * np.stack((np.cos(poses[:, 2]), np.sin(poses[:, 2])), -1)
+    heading = -positions / np.maximum(np.linalg.norm(positions, axis=1, keepdims=True), 1e-9)
+    nominal = 0.1 * heading
+    t = measure(lambda: centralised_certificate(positions, nominal), calls, warmup=2)
+    return {'robots': robots, 'median_ms': 1e3 * t['median_s'], 'p99_ms': 1e3 * t['p99_s']}
+
+
+def _lookup(rows, **match):
+    return next(r for r in rows if all(r[k] == v for k, v in match.items()))
+
+
+def run_suite(quick: bool = False, out: Optional[Path] = None,
+              progress: Callable[[str], None] = lambda text: None,
+              per_robot_calls: Optional[int] = None,
+              fleet_sizes: Sequence[int] = (6, 20, 100, 1000),
+              baseline_sizes: Sequence[int] = (6, 20, 100)) -> Dict[str, Any]:
+    """Run every benchmark; write ``out/bench.json`` when ``out`` is given; return the result."""
+    calls = per_robot_calls or (300 if quick else 3000)
+    progress(f'per-robot step: {calls} calls per solver and neighbour count')
+    per_robot = per_robot_benchmark(calls)
+    fleet = []
+    for n in fleet_sizes:
+        steps = (10 if n >= 1000 else 30) if quick else (40 if n >= 1000 else 200)
+        progress(f'fleet step: {n} robots, {steps} steps')
+        fleet.append(_fleet_row(n, steps))
+    central = []
+    for n in baseline_sizes:
+        reps = max(3, (5 if quick else 30) // max(1, n // 20))
+        progress(f'centralised cvxopt certificate: {n} robots, {reps} calls')
+        central.append(_centralised_row(n, reps))
+    columns = ('robots', 'median_ms', 'p99_ms', 'realtime_factor')
+    result: Dict[str, Any] = {'machine': machine(), 'per_robot': per_robot,
+                              'fleet': [{k: r[k] for k in columns} for r in fleet],
+                              'baselines': {'centralised_cvxopt': central}}
+    goals: Dict[str, Any] = {}
+    top = max(r['neighbours'] for r in per_robot)
+    if any(r['solver'] == 'daqp' for r in per_robot):
+        floor = _lookup(per_robot, neighbours=top, solver='daqp')['median_us']
+        for solver in ('compute/exact', 'compute/osqp'):
+            ours = _lookup(per_robot, neighbours=top, solver=solver)['median_us']
+            goals[f'{solver}_over_daqp_at_{top}_neighbours'] = ours / floor
+    common = sorted(set(fleet_sizes) & set(baseline_sizes))
+    if common:
+        n = common[-1]
+        goals[f'centralised_over_fleet_at_{n}'] = (
+            _lookup(central, robots=n)['median_ms'] / _lookup(fleet, robots=n)['median_ms'])
+    for row in fleet:
+        goals[f'fleet_ms_at_{row["robots"]}'] = row['median_ms']
+    result['goals'] = goals
+    result['memory'] = {'peak_rss_mib': {str(r['robots']): r['peak_rss_mib'] for r in fleet}}
+    if out is not None:
+        out.mkdir(parents=True, exist_ok=True)
+        (out / 'bench.json').write_text(json.dumps(result, indent=2) + '\n')
+    return result
+
+
+def format_table(result: Dict[str, Any]) -> str:
+    """Return the result as plain-text tables."""
+    m = result['machine']
+    lines = [f'machine: {m["cpu"]}, {m["cores"]} cores, Python {m["python"]}, numpy '
+             f'{m["numpy"]}, osqp {m["osqp"]}', '',
+             f'{"neighbours":>10} {"solver":<16} {"median_us":>10} {"p99_us":>10}']
+    for r in result['per_robot']:
+        lines.append(f'{r["neighbours"]:>10} {r["solver"]:<16} {r["median_us"]:>10.1f} '
+                     f'{r["p99_us"]:>10.1f}')
+    lines += ['', f'{"robots":>7} {"fleet_ms":>10} {"p99_ms":>8} {"rt_factor":>10} '
+                  f'{"centralised_ms":>15} {"peak_rss_MiB":>13}']
+    central = {r['robots']: r for r in result['baselines']['centralised_cvxopt']}
+    rss = result['memory']['peak_rss_mib']
+    for r in result['fleet']:
+        c = central.get(r['robots'])
+        c_text = f'{c["median_ms"]:.2f}' if c else '-'
+        lines.append(f'{r["robots"]:>7} {r["median_ms"]:>10.2f} {r["p99_ms"]:>8.2f} '
+                     f'{r["realtime_factor"]:>10.1f} {c_text:>15} {rss[str(r["robots"])]:>13.1f}')
+    lines += ['', 'goals (ratios in this run):']
+    lines += [f'  {k}: {v:.2f}' for k, v in result['goals'].items()]
+    return '\n'.join(lines)

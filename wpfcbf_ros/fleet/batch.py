@@ -1,0 +1,205 @@
+# Copyright 2026 The wpfcbf_ros authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Every robot's QP in one vectorised pass: the fleet-scale path of the same controller.
+
+Given all poses, :class:`FleetController` computes what one :class:`FcbfController` per robot
+(``qp.solver: exact``) computes, for a homogeneous fleet: the barrier for all robots in one
+call (each with its own Algorithm 1 weights), neighbours within ``safety.neighbour_radius`` from
+a k-d tree (no all-pairs loop), every robot's rows in padded arrays, and the ladder solved by
+the batched enumerations of :mod:`wpfcbf_ros.control.exact2d`. The rare safety-relaxed rung is
+solved robot by robot with OSQP. Used for large fleets, benchmarks and campaigns; the ROS nodes
+stay decentralised.
+"""
+
+from dataclasses import dataclass
+from typing import Any, Dict, Mapping, Optional
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from wpfcbf_ros.control.controller import barrier_from_parameters
+from wpfcbf_ros.control.exact2d import min_norm_2d_batch, min_penalised_2d_batch
+from wpfcbf_ros.control.qp import FCBF_WEIGHT, FcbfQp, STATUSES
+from wpfcbf_ros.control.rows import actuator_rows, WALL_NORMALS
+from wpfcbf_ros.params.schema import CONTROLLER
+from wpfcbf_ros.params.validate import validate_parameters
+
+__all__ = ['FleetController', 'FleetResult']
+
+#: Padding row: ``0 . u >= -1`` always holds.
+_PAD = -1.0
+
+
+@dataclass(frozen=True)
+class FleetResult:
+    """
+    Commands and statuses of the whole fleet, arrays of length N.
+
+    ``status`` indexes :data:`~wpfcbf_ros.control.qp.STATUSES`.
+    """
+
+    v: np.ndarray
+    omega: np.ndarray
+    status: np.ndarray
+    upsilon: np.ndarray
+    lie_norm: np.ndarray
+    slack: np.ndarray
+    phi_term: np.ndarray
+    neighbours: np.ndarray
+
+    def status_names(self):
+        """Return the status of every robot as a string."""
+        return [STATUSES[s] for s in self.status]
+
+
+class FleetController:
+    """
+    All robots' controllers at once (shared parameters, per-robot weights).
+
+    Parameters
+    ----------
+    params : mapping, optional
+        Controller parameters (SPEC §7 names), as for :class:`FcbfController`.
+
+    """
+
+    def __init__(self, params: Optional[Mapping[str, Any]] = None) -> None:
+        self.params = validate_parameters(CONTROLLER, params or {})
+        p = self.params
+        self.barrier = barrier_from_parameters(p)
+        rows, lower, upper = actuator_rows(p['actuator.model'], p['actuator.max_linear_speed'],
+                                           p['actuator.base_length'],
+                                           p['actuator.max_angular_speed'])
+        self._actuator_g = np.concatenate((rows, -rows))
+        self._actuator_h = np.concatenate((lower, -upper))
+        bounds = np.asarray(p['arena.bounds'], dtype=float)
+        self._wall_offsets = np.array((bounds[1], -bounds[0], bounds[3], -bounds[2]))
+        # support function of the actuator set: max a . u over the limits, per direction a
+        if p['actuator.model'] == 'wheel':
+            vmax, half = upper[0], 0.5 * p['actuator.base_length']
+            self._support = lambda a: vmax * np.maximum(np.abs(a[:, 0]), np.abs(a[:, 1]) / half)
+        else:
+            vmax, wmax = upper
+            self._support = lambda a: vmax * np.abs(a[:, 0]) + wmax * np.abs(a[:, 1])
+        self._fallback: Dict[int, FcbfQp] = {}
+
+    def _neighbour_rows(self, r: np.ndarray, phi: np.ndarray, finite: np.ndarray):
+        """Return the padded safety rows (n, K, 2), right-hand sides (n, K) and counts (n,)."""
+        p = self.params
+        n = len(r)
+        index = np.flatnonzero(finite)
+        pairs = cKDTree(r[index]).query_pairs(p['safety.neighbour_radius'],
+                                              output_type='ndarray')
+        src = index[np.concatenate((pairs[:, 0], pairs[:, 1]))]
+        dst = index[np.concatenate((pairs[:, 1], pairs[:, 0]))]
+        counts = np.bincount(src, minlength=n)
+        width = max(1, int(counts.max(initial=0)))
+        order = np.argsort(src, kind='stable')
+        src, dst = src[order], dst[order]
+        slot = np.arange(len(src)) - np.repeat(np.cumsum(counts) - counts, counts)
+        diff = r[src] - r[dst]
+        c, s = np.cos(phi[src]), np.sin(phi[src])
+        l = p['nid.l']  # noqa: E741
+        g = np.zeros((n, width, 2))
+        h = np.full((n, width), _PAD)
+        g[src, slot, 0] = 2.0 * (diff[:, 0] * c + diff[:, 1] * s)
+        g[src, slot, 1] = 2.0 * l * (diff[:, 1] * c - diff[:, 0] * s)
+        h[src, slot] = -0.5 * p['safety.gamma'] * (
+            np.einsum('ij,ij->i', diff, diff) - p['safety.distance'] ** 2)
+        return g, h, counts
+
+    def compute(self, poses: np.ndarray, mu1: Optional[np.ndarray] = None,
+                mu2: Optional[np.ndarray] = None) -> FleetResult:
+        """
+        Solve every robot's QP for poses (N, 3) of robot centres.
+
+        ``mu1``, ``mu2`` (N,) are each robot's weights (default: the parameters'). Robots with
+        a non-finite pose or a virtual point on the polar centre are ``stopped``; robots with a
+        non-finite pose are not obstacles for the others.
+        """
+        p = self.params
+        poses = np.asarray(poses, dtype=float)
+        n = len(poses)
+        l = p['nid.l']  # noqa: E741
+        phi = poses[:, 2]
+        finite = np.isfinite(poses).all(axis=1)
+        r = poses[:, :2] + l * np.stack((np.cos(phi), np.sin(phi)), axis=-1)
+        r[~finite] = 0.0
+        active = finite & self.barrier.is_defined(r[:, 0], r[:, 1])
+        ids = np.flatnonzero(active)
+        mu1 = np.broadcast_to(p['barrier.mu1'] if mu1 is None else mu1, (n,))[ids]
+        mu2 = np.broadcast_to(p['barrier.mu2'] if mu2 is None else mu2, (n,))[ids]
+        ra, pa = r[ids], phi[ids]
+        phi_term = np.full(n, 0.0)
+        phi_term[ids] = (self.barrier.outward_heading(ra[:, 0], ra[:, 1])
+                         if p['heading.mode'] == 'gradient' else p['heading.phi_term'])
+        state = self.barrier.evaluate(ra[:, 0], ra[:, 1], pa, phi_term[ids], l, mu1, mu2)
+        lie = state.lie
+        upsilon = state.value
+        b = -p['fcbf.gamma'] * np.sign(upsilon) * np.abs(upsilon) ** p['fcbf.rho']
+        safety_g, safety_h, counts = self._neighbour_rows(r, phi, finite)
+        c, s = np.cos(pa), np.sin(pa)
+        nid = np.stack((np.stack((c, -l * s), -1), np.stack((s, l * c), -1)), axis=1)
+        parts_g = [lie[:, None, :], safety_g[ids]]
+        parts_h = [b[:, None], safety_h[ids]]
+        if p['arena.enabled']:
+            parts_g.append(-np.einsum('wd,nde->nwe', WALL_NORMALS, nid))
+            parts_h.append(-p['arena.gamma'] * (self._wall_offsets - p['arena.margin']
+                                                - ra @ WALL_NORMALS.T))
+        parts_g.append(np.broadcast_to(self._actuator_g, (len(ids), 4, 2)))
+        parts_h.append(np.broadcast_to(self._actuator_h, (len(ids), 4)))
+        g = np.concatenate(parts_g, axis=1)
+        h = np.concatenate(parts_h, axis=1)
+        # The FCBF row asking more than the actuators can give: the all-hard rung is infeasible.
+        u = np.zeros((len(ids), 2))
+        ok = np.zeros(len(ids), dtype=bool)
+        maybe = np.flatnonzero(b <= self._support(lie) + 1e-9 * (1.0 + np.abs(b)))
+        u[maybe], ok[maybe] = min_norm_2d_batch(g[maybe], h[maybe])
+        status = np.full(len(ids), 3, dtype=np.int8)
+        status[ok] = 0
+        slack = np.zeros(len(ids))
+        rest = np.flatnonzero(~ok)
+        if rest.size:
+            u1, ok1 = min_penalised_2d_batch(lie[rest], b[rest], FCBF_WEIGHT, g[rest, 1:],
+                                             h[rest, 1:])
+            hit = rest[ok1]
+            u[hit] = u1[ok1]
+            status[hit] = 1
+            slack[hit] = np.maximum(0.0, b[hit] - np.einsum('nd,nd->n', lie[hit], u[hit]))
+            for k in rest[~ok1]:
+                u[k], status[k], slack[k] = self._safety_relaxed(int(ids[k]), g[k], h[k],
+                                                                 counts[ids[k]])
+        out_u = np.zeros((n, 2))
+        out_u[ids] = u
+        out_status = np.full(n, 3, dtype=np.int8)
+        out_status[ids] = status
+        full = {name: np.zeros(n) for name in ('upsilon', 'lie', 'slack')}
+        full['upsilon'][ids] = upsilon
+        full['lie'][ids] = np.hypot(lie[:, 0], lie[:, 1])
+        full['slack'][ids] = slack
+        return FleetResult(out_u[:, 0], out_u[:, 1], out_status, full['upsilon'], full['lie'],
+                           full['slack'], phi_term, counts)
+
+    def _safety_relaxed(self, robot: int, g: np.ndarray, h: np.ndarray, count: int):
+        """Rung 3 for one robot with OSQP (rows already built): command, status, slack."""
+        width = g.shape[0] - 1 - 4 - (4 if self.params['arena.enabled'] else 0)
+        safety = (g[1:1 + count], h[1:1 + count])
+        walls = (g[1 + width:5 + width], h[1 + width:5 + width]) \
+            if self.params['arena.enabled'] else None
+        act = self._actuator_g[:2], self._actuator_h[:2], -self._actuator_h[2:]
+        qp = self._fallback.setdefault(robot, FcbfQp(capacity=max(4, count)))
+        sol = qp.solve((g[0], h[0]), safety, walls, act)
+        return sol.u, STATUSES.index(sol.status), sol.fcbf_slack
