@@ -26,20 +26,18 @@ from typing import Any, Dict, List
 from diagnostic_msgs.msg import DiagnosticStatus
 from geometry_msgs.msg import Twist, TwistStamped
 from nav_msgs.msg import Odometry
-import rclpy
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import qos_profile_sensor_data
 
-from wpfcbf_ros.errors import ParameterError
 from wpfcbf_ros.nodes.logic import ControllerLogic, SetResult
 from wpfcbf_ros.nodes.messages import ControllerStatus, Velocity
 from wpfcbf_ros.nodes.status_codec import status_to_pairs
 from wpfcbf_ros.nodes.topics import odom_topic
 from wpfcbf_ros.params.schema import CONTROLLER
 from wpfcbf_ros.ros.conversions import diagnostic, odometry_from_msg, twist_msg
-from wpfcbf_ros.ros.parameters import declare_from_schema, validation_callback
+from wpfcbf_ros.ros.parameters import validation_callback
+from wpfcbf_ros.ros.shell import build_logic, node_seconds, run
 
 __all__ = ['ControllerNode', 'main']
 
@@ -49,14 +47,7 @@ class ControllerNode(Node):
 
     def __init__(self, **kwargs: Any) -> None:
         super().__init__('controller', **kwargs)
-        values = declare_from_schema(self, CONTROLLER)
-        if not values['robot_name']:     # read-only and empty: the namespace names the robot
-            values['robot_name'] = self.get_namespace().strip('/').split('/')[-1]
-        try:
-            self.logic = ControllerLogic(values, strict=True)
-        except ParameterError as exc:
-            self.get_logger().fatal(f'invalid parameters: {exc}')
-            raise
+        self.logic = build_logic(self, CONTROLLER, self._make_logic)
         self.add_on_set_parameters_callback(validation_callback(self.apply_parameters))
         self.add_post_set_parameters_callback(self.post_set_parameters_callback)
         robot = self.logic.robot
@@ -77,9 +68,14 @@ class ControllerNode(Node):
             f'FCBF controller for {robot}: {len(params["neighbours"])} neighbours, '
             f'{params["rate_hz"]:g} Hz, stage {params["stage"]}')
 
+    def _make_logic(self, values: Dict[str, Any]) -> ControllerLogic:
+        if not values['robot_name']:     # read-only and empty: the namespace names the robot
+            values['robot_name'] = self.get_namespace().strip('/').split('/')[-1]
+        return ControllerLogic(values, strict=True)
+
     def now(self) -> float:
         """Return the node clock in seconds."""
-        return self.get_clock().now().nanoseconds * 1e-9
+        return node_seconds(self)
 
     def apply_parameters(self, values: Dict[str, Any]) -> SetResult:
         """Validate and apply a parameter change in the logic (atomic; rejected: unchanged)."""
@@ -130,17 +126,7 @@ class ControllerNode(Node):
 
 def main(args=None) -> None:
     """Run the controller node until SIGINT or shutdown."""
-    rclpy.init(args=args)
-    node = None
-    try:
-        node = ControllerNode()
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
+    run(ControllerNode, args)
 
 
 if __name__ == '__main__':

@@ -24,22 +24,20 @@ retried until the controller answers. Publishes ``/fleet/status`` at ``rate_hz``
 from typing import Any, Dict, Optional
 
 from diagnostic_msgs.msg import DiagnosticStatus
-import rclpy
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.parameter_client import AsyncParameterClient
 from rclpy.task import Future
 
-from wpfcbf_ros.errors import ParameterError
 from wpfcbf_ros.fleet.config import controller_fqn
-from wpfcbf_ros.nodes.logic import SetResult, SupervisorLogic
+from wpfcbf_ros.nodes.logic import SupervisorLogic
 from wpfcbf_ros.nodes.messages import FleetStatus, ParameterChange
 from wpfcbf_ros.nodes.status_codec import fleet_status_to_pairs, status_from_pairs
 from wpfcbf_ros.nodes.topics import FLEET_STATUS_TOPIC, status_topic
 from wpfcbf_ros.params.schema import SUPERVISOR
 from wpfcbf_ros.ros.conversions import diagnostic
-from wpfcbf_ros.ros.parameters import declare_from_schema, validation_callback
+from wpfcbf_ros.ros.parameters import validation_callback
+from wpfcbf_ros.ros.shell import build_logic, fixed_parameters, node_seconds, run
 
 __all__ = ['SupervisorNode', 'main']
 
@@ -49,13 +47,9 @@ class SupervisorNode(Node):
 
     def __init__(self, **kwargs: Any) -> None:
         super().__init__('supervisor', **kwargs)
-        values = declare_from_schema(self, SUPERVISOR)
-        try:
-            self.logic = SupervisorLogic(values, strict=True)
-        except ParameterError as exc:
-            self.get_logger().fatal(f'invalid parameters: {exc}')
-            raise
-        self.add_on_set_parameters_callback(validation_callback(self.reject_parameters))
+        self.logic = build_logic(self, SUPERVISOR,
+                                 lambda values: SupervisorLogic(values, strict=True))
+        self.add_on_set_parameters_callback(validation_callback(fixed_parameters('supervisor')))
         params = self.logic.params
         self.clients_by_robot = {r: AsyncParameterClient(self, controller_fqn(r))
                                  for r in params['robots']}
@@ -73,11 +67,7 @@ class SupervisorNode(Node):
 
     def now(self) -> float:
         """Return the node clock in seconds."""
-        return self.get_clock().now().nanoseconds * 1e-9
-
-    def reject_parameters(self, values: Dict[str, Any]) -> SetResult:
-        """Reject every change: supervisor parameters are fixed once Algorithm 1 runs."""
-        return SetResult(False, 'supervisor parameters are fixed at start; restart the node')
+        return node_seconds(self)
 
     def status_callback(self, msg: DiagnosticStatus) -> None:
         """Feed a controller's status to Algorithm 1; queue the switch it causes."""
@@ -134,18 +124,7 @@ class SupervisorNode(Node):
 
 def main(args=None) -> None:
     """Run the supervisor until SIGINT, shutdown, or convergence with shutdown_on_converged."""
-    rclpy.init(args=args)
-    node = None
-    try:
-        node = SupervisorNode()
-        while rclpy.ok() and not node.finished:
-            rclpy.spin_once(node, timeout_sec=0.1)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
+    run(SupervisorNode, args, finished=lambda node: node.finished)
 
 
 if __name__ == '__main__':

@@ -26,20 +26,18 @@ from typing import Any
 from diagnostic_msgs.msg import DiagnosticStatus
 from geometry_msgs.msg import Twist, TwistStamped
 from nav_msgs.msg import Odometry as OdometryMsg
-import rclpy
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from tf2_ros import TransformBroadcaster
 
-from wpfcbf_ros.errors import ParameterError
-from wpfcbf_ros.nodes.logic import SetResult, SimulatorLogic
+from wpfcbf_ros.nodes.logic import SimulatorLogic
 from wpfcbf_ros.nodes.messages import FleetEvents, Odometry
 from wpfcbf_ros.nodes.status_codec import events_to_pairs
 from wpfcbf_ros.nodes.topics import cmd_vel_topic, EVENTS_TOPIC, odom_topic
 from wpfcbf_ros.params.schema import SIMULATOR
 from wpfcbf_ros.ros.conversions import (diagnostic, odometry_msg, transform_msg,
                                         velocity_from_msg)
-from wpfcbf_ros.ros.parameters import declare_from_schema, validation_callback
+from wpfcbf_ros.ros.parameters import validation_callback
+from wpfcbf_ros.ros.shell import build_logic, fixed_parameters, run
 
 __all__ = ['UnicycleSimNode', 'main']
 
@@ -49,13 +47,8 @@ class UnicycleSimNode(Node):
 
     def __init__(self, **kwargs: Any) -> None:
         super().__init__('unicycle_sim', **kwargs)
-        values = declare_from_schema(self, SIMULATOR)
-        try:
-            self.logic = SimulatorLogic(values)
-        except ParameterError as exc:
-            self.get_logger().fatal(f'invalid parameters: {exc}')
-            raise
-        self.add_on_set_parameters_callback(validation_callback(self.reject_parameters))
+        self.logic = build_logic(self, SIMULATOR, SimulatorLogic)
+        self.add_on_set_parameters_callback(validation_callback(fixed_parameters('simulator')))
         params = self.logic.params
         names = self.logic.fleet.names
         self.odom_publishers = {n: self.create_publisher(OdometryMsg, odom_topic(n), 10)
@@ -72,10 +65,6 @@ class UnicycleSimNode(Node):
                                        self.timer_callback)
         self.publish(self.logic.odometry(0.0))
         self.get_logger().info(f'simulating {len(names)} robots, dt = {params["dt"]:g} s')
-
-    def reject_parameters(self, values) -> SetResult:
-        """Reject every change: simulator parameters are fixed once the fleet runs."""
-        return SetResult(False, 'simulator parameters are fixed at start; restart the node')
 
     def _command(self, handler):
         def callback(msg) -> None:
@@ -116,17 +105,7 @@ class UnicycleSimNode(Node):
 
 def main(args=None) -> None:
     """Run the simulator node until SIGINT or shutdown."""
-    rclpy.init(args=args)
-    node = None
-    try:
-        node = UnicycleSimNode()
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
+    run(UnicycleSimNode, args)
 
 
 if __name__ == '__main__':
