@@ -157,14 +157,14 @@ def test_planar_quaternion_round_trip(yaw):
 
 def test_status_codec_round_trip():
     status = ControllerStatus(1.5, 'robot_1', 'stage1', -0.123456789012, 1e-4, 'fcbf_relaxed',
-                              0.25, 3.2e-4, -1.0, 'why')
+                              0.25, 3.2e-4, -1.0, 'why', 'detour')
     assert status_from_pairs(status_to_pairs(status), 1.5) == status
     with pytest.raises(ValueError, match='upsilon'):
         status_from_pairs([(k, v) for k, v in status_to_pairs(status) if k != 'upsilon'], 0.0)
     events = dict(events_to_pairs(FleetEvents(0.0, (('a', 'b'),), ('c',), (), 0.1)))
     assert events['collisions'] == 'a-b' and events['wall_violations'] == 'c'
-    fleet = dict(fleet_status_to_pairs(FleetStatus(0.0, (('a', 'converged'),), True)))
-    assert fleet == {'a': 'converged', 'all_converged': 'true'}
+    fleet = dict(fleet_status_to_pairs(FleetStatus(0.0, (('a', 'converged'),), True, ('b',))))
+    assert fleet == {'a': 'converged', 'all_converged': 'true', 'stalled': 'b'}
 
 
 def test_read_only_parameters_cannot_change_at_run_time():

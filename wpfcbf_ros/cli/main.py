@@ -18,7 +18,7 @@ import argparse
 import sys
 from typing import List, Optional
 
-from wpfcbf_ros.cli import bench, case_study
+from wpfcbf_ros.cli import bench, campaign, case_study
 from wpfcbf_ros.errors import ParameterError
 
 __all__ = ['main']
@@ -35,6 +35,9 @@ def build_parser() -> argparse.ArgumentParser:
     bench_parser = sub.add_parser('bench', help='benchmark the controller and the fleet step')
     bench.add_arguments(bench_parser)
     bench_parser.set_defaults(run=bench.main)
+    campaign_parser = sub.add_parser('campaign', help='run random layouts headless')
+    campaign.add_arguments(campaign_parser)
+    campaign_parser.set_defaults(run=campaign.main)
     return parser
 
 

@@ -21,6 +21,8 @@ from typing import Any, Dict, Iterable, Mapping, Optional, Sequence
 
 import numpy as np
 
+from wpfcbf_ros.control.deadlock import (blocked_by, choose_sense, DETOUR, detour_direction,
+                                         detour_velocity, detour_weight, STATES, StallDetector)
 from wpfcbf_ros.control.exact_qp import ExactQp
 from wpfcbf_ros.control.qp import FcbfQp, QpSolution
 from wpfcbf_ros.control.rows import actuator_rows, fcbf_row, nid_matrix, safety_rows, wall_rows
@@ -58,6 +60,9 @@ class ControlResult:
         Wall-clock time of the whole step (s).
     reason : str
         Why the robot is stopped, or what was ignored; empty otherwise.
+    deadlock : str
+        ``none``, ``stalled`` (a multi-robot stall detected) or ``detour`` (being resolved;
+        :mod:`~wpfcbf_ros.control.deadlock`).
 
     """
 
@@ -73,6 +78,7 @@ class ControlResult:
     neighbours_ignored: int = 0
     solve_time: float = 0.0
     reason: str = ''
+    deadlock: str = 'none'
 
 
 def barrier_from_parameters(params: Mapping[str, Any]) -> WeightedPolarBarrier:
@@ -126,6 +132,9 @@ class FcbfController:
         self._params = params
 
     def _apply(self, p: Mapping[str, Any]) -> None:
+        if self._qp is None or any(p[k] != self._params[k] for k in p
+                                   if k.startswith('deadlock.') or k == 'rate_hz'):
+            self._detector = StallDetector(1, p)
         if self._qp is None or p['qp.solver'] != self._params['qp.solver']:
             self._qp = ExactQp() if p['qp.solver'] == 'exact' else \
                 FcbfQp(capacity=max(4, len(p['neighbours'])))
@@ -173,9 +182,26 @@ class FcbfController:
         upsilon, phi_term = state.value, state.phi_term
         lie = np.array((state.lie_v, state.lie_omega))
         diff, squared, ignored = self._neighbour_offsets(neighbours, r, l)
-        solution = self._qp.solve(*self._rows(lie, upsilon, r, phi, diff, squared))
+        rows = self._rows(lie, upsilon, r, phi, diff, squared)
+        blocked, reach = blocked_by(squared, p)
+        detector = self._detector
+        state = int(detector.update(np.array([upsilon]), np.array([blocked]))[0])
+        if state == DETOUR:
+            grad = self._barrier.omega_gradient(r[0], r[1])
+            near = squared <= reach**2
+            if detector.started[0]:
+                away = diff[near] / np.sqrt(squared[near])[:, None]
+                detector.sense[0] = choose_sense(grad, p['deadlock.outward'], away,
+                                                 detector.sense[0])
+            outward = p['deadlock.outward'] if blocked else 0.0
+            direction = detour_direction(grad, detector.sense[0], outward)
+            nominal = detour_velocity(direction, phi, l, p['deadlock.detour_speed'])
+            solution = self._qp.solve(*rows, nominal=nominal, soft_weight=float(
+                detour_weight(lie, p['deadlock.detour_weight'], l)), omega_scale=l)
+        else:
+            solution = self._qp.solve(*rows)
         return self._result(solution, upsilon, lie, float(phi_term), len(squared), ignored,
-                            start)
+                            start, STATES[state])
 
     def _rows(self, lie, upsilon, r, phi, diff, squared):
         """FCBF, safety, wall and actuator rows of one step (the QP's arguments)."""
@@ -233,14 +259,14 @@ class FcbfController:
         return diff, squared, ignored
 
     def _result(self, solution: QpSolution, upsilon: float, lie: np.ndarray, phi_term: float,
-                used: int, ignored: int, start: float) -> ControlResult:
+                used: int, ignored: int, start: float, deadlock: str) -> ControlResult:
         reason = f'{ignored} non-finite neighbour(s) ignored' if ignored else ''
         if solution.status == 'stopped':
             reason = '; '.join(filter(None, ('no feasible QP rung', reason)))
         return ControlResult(float(solution.u[0]), float(solution.u[1]), solution.status,
                              upsilon, float(np.hypot(lie[0], lie[1])), solution.fcbf_slack,
                              phi_term, solution.safety_slack, used, ignored,
-                             time.perf_counter() - start, reason)
+                             time.perf_counter() - start, reason, deadlock)
 
     @staticmethod
     def _stopped(start: float, reason: str) -> ControlResult:

@@ -32,7 +32,7 @@ from typing import Optional, Tuple
 import numpy as np
 
 __all__ = ['min_norm_2d', 'min_norm_2d_batch', 'min_penalised_2d', 'min_penalised_2d_batch',
-           'one_sided']
+           'min_tracking_soft_2d', 'min_tracking_soft_2d_batch', 'one_sided']
 
 
 def one_sided(a: np.ndarray, lower: np.ndarray, upper: np.ndarray):
@@ -197,8 +197,12 @@ def _kkt_pairs(g, h, scale, violated, margin, tol):
 def min_penalised_2d_batch(a: np.ndarray, b: np.ndarray, weight: float, g: np.ndarray,
                            h: np.ndarray,
                            tol: float = 1e-9) -> Tuple[np.ndarray, np.ndarray]:
-    """Solve :func:`min_penalised_2d` for many robots: ``a`` (n, 2), ``b`` (n,), rows as above."""
-    w = weight
+    """
+    Solve :func:`min_penalised_2d` for many robots: ``a`` (n, 2), ``b`` (n,), rows as above.
+
+    ``weight`` is a number or one per robot (n,).
+    """
+    w = np.asarray(weight, dtype=float)
     u_star = (w * b / (1.0 + w * np.einsum('nd,nd->n', a, a)))[:, None] * a
     q11 = 1.0 + w * a[:, 0] ** 2
     q12 = w * a[:, 0] * a[:, 1]
@@ -213,3 +217,53 @@ def min_penalised_2d_batch(a: np.ndarray, b: np.ndarray, weight: float, g: np.nd
     z, ok = min_norm_2d_batch(np.einsum('nmd,nde->nme', g, m),
                               h - np.einsum('nmd,nd->nm', g, u_star), tol)
     return u_star + np.einsum('nde,ne->nd', m, z), ok
+
+
+def min_tracking_soft_2d(a: np.ndarray, b: float, weight: float, g: np.ndarray, h: np.ndarray,
+                         nominal: np.ndarray, omega_scale: float = 1.0,
+                         tol: float = 1e-9) -> Optional[np.ndarray]:
+    """
+    Return the optimum of ``min |S (u - u_nom)|^2 + weight max(0, b - a u)^2 s.t. g u >= h``.
+
+    The detour QP: the row ``a u >= b`` soft, the others hard; ``S = diag(1, omega_scale)``
+    (with ``omega_scale = l`` the error is that of the virtual point's velocity). In
+    ``u' = S u`` and ``w = u' - S u_nom`` it is the better of two pieces: ``a' w >= b'`` hard
+    (no slack, :func:`min_norm_2d`) and ``a' w <= b'`` with the penalty
+    (:func:`min_penalised_2d`). None if the hard rows are infeasible.
+    """
+    unscale = np.array([1.0, 1.0 / omega_scale])
+    a, g = a * unscale, g * unscale
+    nominal = nominal / unscale
+    shifted = h - g @ nominal
+    bs = b - float(a @ nominal)
+    best, best_value = None, np.inf
+    w = min_norm_2d(np.vstack((a, g)), np.concatenate(([bs], shifted)), tol)
+    if w is not None:
+        best, best_value = w, float(w @ w)
+    w = min_penalised_2d(a, bs, weight, np.vstack((g, -a)), np.concatenate((shifted, [-bs])),
+                         tol)
+    if w is not None and float(w @ w) + weight * (bs - float(a @ w)) ** 2 < best_value:
+        best = w
+    return None if best is None else (nominal + best) * unscale
+
+
+def min_tracking_soft_2d_batch(a: np.ndarray, b: np.ndarray, weight: float, g: np.ndarray,
+                               h: np.ndarray, nominal: np.ndarray, omega_scale: float = 1.0,
+                               tol: float = 1e-9) -> Tuple[np.ndarray, np.ndarray]:
+    """Solve :func:`min_tracking_soft_2d` for many robots; returns ``u`` (n, 2), ``feasible``."""
+    unscale = np.array([1.0, 1.0 / omega_scale])
+    a, g = a * unscale, g * unscale
+    nominal = nominal / unscale
+    shifted = h - np.einsum('nmd,nd->nm', g, nominal)
+    bs = b - np.einsum('nd,nd->n', a, nominal)
+    w_hard, ok_hard = min_norm_2d_batch(np.concatenate((a[:, None], g), axis=1),
+                                        np.concatenate((bs[:, None], shifted), axis=1), tol)
+    w_soft, ok_soft = min_penalised_2d_batch(
+        a, bs, weight, np.concatenate((g, -a[:, None]), axis=1),
+        np.concatenate((shifted, -bs[:, None]), axis=1), tol)
+    value_hard = np.where(ok_hard, np.einsum('nd,nd->n', w_hard, w_hard), np.inf)
+    value_soft = np.where(ok_soft, np.einsum('nd,nd->n', w_soft, w_soft)
+                          + np.asarray(weight) * (bs - np.einsum('nd,nd->n', a, w_soft)) ** 2,
+                          np.inf)
+    w = np.where((value_soft < value_hard)[:, None], w_soft, w_hard)
+    return (nominal + w) * unscale, ok_hard | ok_soft

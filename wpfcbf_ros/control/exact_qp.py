@@ -26,8 +26,8 @@ from typing import Optional, Tuple
 
 import numpy as np
 
-from wpfcbf_ros.control.exact2d import min_norm_2d, min_penalised_2d
-from wpfcbf_ros.control.qp import FCBF_WEIGHT, FcbfQp, QpSolution, Rows
+from wpfcbf_ros.control.exact2d import min_norm_2d, min_penalised_2d, min_tracking_soft_2d
+from wpfcbf_ros.control.qp import FCBF_WEIGHT, FcbfQp, QpSolution, ROW_TOLERANCE, Rows
 
 __all__ = ['ExactQp']
 
@@ -40,7 +40,9 @@ class ExactQp:
         self._fallback: Optional[FcbfQp] = None
 
     def solve(self, fcbf: Tuple[np.ndarray, float], safety: Rows, walls: Optional[Rows],
-              actuators: Tuple[np.ndarray, np.ndarray, np.ndarray]) -> QpSolution:
+              actuators: Tuple[np.ndarray, np.ndarray, np.ndarray],
+              nominal: Optional[np.ndarray] = None, soft_weight: Optional[float] = None,
+              omega_scale: float = 1.0) -> QpSolution:
         """Solve down the ladder; see :meth:`FcbfQp.solve` for the arguments."""
         act_rows, act_lower, act_upper = actuators
         parts = [safety[0], act_rows, -act_rows]
@@ -51,6 +53,13 @@ class ExactQp:
         g = np.concatenate(parts)
         h = np.concatenate(rhs)
         a, b = np.asarray(fcbf[0], dtype=float), float(fcbf[1])
+        if nominal is not None:
+            u = min_tracking_soft_2d(a, b, soft_weight or self._weight, g, h,
+                                     np.asarray(nominal, dtype=float), omega_scale)
+            if u is not None:
+                slack = max(0.0, b - float(a @ u))
+                return QpSolution(u, 'fcbf_relaxed' if slack > ROW_TOLERANCE else 'optimal',
+                                  slack, 0.0, 0)
         u = min_norm_2d(np.concatenate((a[None, :], g)), np.concatenate(([b], h)))
         if u is not None:
             return QpSolution(u, 'optimal', 0.0, 0.0, 0)

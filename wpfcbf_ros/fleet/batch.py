@@ -31,8 +31,11 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from wpfcbf_ros.control.controller import barrier_from_parameters
-from wpfcbf_ros.control.exact2d import min_norm_2d_batch, min_penalised_2d_batch
-from wpfcbf_ros.control.qp import FCBF_WEIGHT, FcbfQp, STATUSES
+from wpfcbf_ros.control.deadlock import (DETOUR, detour_direction, detour_velocity,
+                                         detour_weight, INTO_BLOCKER, STATES, StallDetector)
+from wpfcbf_ros.control.exact2d import (min_norm_2d_batch, min_penalised_2d_batch,
+                                        min_tracking_soft_2d_batch)
+from wpfcbf_ros.control.qp import FCBF_WEIGHT, FcbfQp, ROW_TOLERANCE, STATUSES
 from wpfcbf_ros.control.rows import actuator_rows, WALL_NORMALS
 from wpfcbf_ros.params.schema import CONTROLLER
 from wpfcbf_ros.params.validate import validate_parameters
@@ -59,10 +62,15 @@ class FleetResult:
     slack: np.ndarray
     phi_term: np.ndarray
     neighbours: np.ndarray
+    deadlock: np.ndarray
 
     def status_names(self):
         """Return the status of every robot as a string."""
         return [STATUSES[s] for s in self.status]
+
+    def deadlock_names(self):
+        """Return every robot's deadlock state (``none``, ``stalled``, ``detour``)."""
+        return [STATES[s] for s in self.deadlock]
 
 
 class FleetController:
@@ -95,9 +103,15 @@ class FleetController:
             vmax, wmax = upper
             self._support = lambda a: vmax * np.abs(a[:, 0]) + wmax * np.abs(a[:, 1])
         self._fallback: Dict[int, FcbfQp] = {}
+        self._detector: Optional[StallDetector] = None
 
     def _neighbour_rows(self, r: np.ndarray, phi: np.ndarray, finite: np.ndarray):
-        """Return the padded safety rows (n, K, 2), right-hand sides (n, K) and counts (n,)."""
+        """
+        Return every robot's safety rows, padded.
+
+        Rows (n, K, 2), right-hand sides (n, K), neighbour counts (n,) and the squared
+        distance to the nearest neighbour (n,; inf without one).
+        """
         p = self.params
         n = len(r)
         index = np.flatnonzero(finite)
@@ -115,11 +129,14 @@ class FleetController:
         l = p['nid.l']  # noqa: E741
         g = np.zeros((n, width, 2))
         h = np.full((n, width), _PAD)
+        squared = np.einsum('ij,ij->i', diff, diff)
         g[src, slot, 0] = 2.0 * (diff[:, 0] * c + diff[:, 1] * s)
         g[src, slot, 1] = 2.0 * l * (diff[:, 1] * c - diff[:, 0] * s)
-        h[src, slot] = -0.5 * p['safety.gamma'] * (
-            np.einsum('ij,ij->i', diff, diff) - p['safety.distance'] ** 2)
-        return g, h, counts
+        h[src, slot] = -0.5 * p['safety.gamma'] * (squared - p['safety.distance'] ** 2)
+        nearest = np.full(n, np.inf)
+        np.minimum.at(nearest, src, squared)
+        self._pairs = (src, diff, squared)
+        return g, h, counts, nearest
 
     def compute(self, poses: np.ndarray, mu1: Optional[np.ndarray] = None,
                 mu2: Optional[np.ndarray] = None) -> FleetResult:
@@ -150,7 +167,7 @@ class FleetController:
         lie = state.lie
         upsilon = state.value
         b = -p['fcbf.gamma'] * np.sign(upsilon) * np.abs(upsilon) ** p['fcbf.rho']
-        safety_g, safety_h, counts = self._neighbour_rows(r, phi, finite)
+        safety_g, safety_h, counts, nearest = self._neighbour_rows(r, phi, finite)
         c, s = np.cos(pa), np.sin(pa)
         nid = np.stack((np.stack((c, -l * s), -1), np.stack((s, l * c), -1)), axis=1)
         parts_g = [lie[:, None, :], safety_g[ids]]
@@ -163,14 +180,36 @@ class FleetController:
         parts_h.append(np.broadcast_to(self._actuator_h, (len(ids), 4)))
         g = np.concatenate(parts_g, axis=1)
         h = np.concatenate(parts_h, axis=1)
-        # The FCBF row asking more than the actuators can give: the all-hard rung is infeasible.
+        if self._detector is None or len(self._detector.best) != n:
+            self._detector = StallDetector(n, p)
+        full_upsilon = np.zeros(n)
+        full_upsilon[ids] = upsilon
+        reach = p['safety.distance'] + p['deadlock.activation']
+        deadlock = self._detector.update(full_upsilon, nearest <= reach**2).astype(np.int8)
+        deadlock[~active] = 0
+        detour = deadlock[ids] == DETOUR
         u = np.zeros((len(ids), 2))
         ok = np.zeros(len(ids), dtype=bool)
-        maybe = np.flatnonzero(b <= self._support(lie) + 1e-9 * (1.0 + np.abs(b)))
-        u[maybe], ok[maybe] = min_norm_2d_batch(g[maybe], h[maybe])
         status = np.full(len(ids), 3, dtype=np.int8)
-        status[ok] = 0
         slack = np.zeros(len(ids))
+        if detour.any():
+            d = np.flatnonzero(detour)
+            grad = self.barrier.omega_gradient(ra[d, 0], ra[d, 1])
+            self._choose_senses(ids[d], grad, reach)
+            outward = np.where(nearest[ids[d]] <= reach**2, p['deadlock.outward'], 0.0)
+            direction = detour_direction(grad, self._detector.sense[ids[d]], outward)
+            nominal = detour_velocity(direction, pa[d], l, p['deadlock.detour_speed'])
+            ud, okd = min_tracking_soft_2d_batch(
+                lie[d], b[d], detour_weight(lie[d], p['deadlock.detour_weight'], l), g[d, 1:],
+                h[d, 1:], nominal, omega_scale=l)
+            hit = d[okd]
+            u[hit], ok[hit] = ud[okd], True
+            slack[hit] = np.maximum(0.0, b[hit] - np.einsum('nd,nd->n', lie[hit], u[hit]))
+            status[hit] = np.where(slack[hit] > ROW_TOLERANCE, 1, 0)
+        # The FCBF row asking more than the actuators can give: the all-hard rung is infeasible.
+        maybe = np.flatnonzero(~ok & (b <= self._support(lie) + 1e-9 * (1.0 + np.abs(b))))
+        u[maybe], ok[maybe] = min_norm_2d_batch(g[maybe], h[maybe])
+        status[maybe[ok[maybe]]] = 0
         rest = np.flatnonzero(~ok)
         if rest.size:
             u1, ok1 = min_penalised_2d_batch(lie[rest], b[rest], FCBF_WEIGHT, g[rest, 1:],
@@ -191,7 +230,28 @@ class FleetController:
         full['lie'][ids] = np.hypot(lie[:, 0], lie[:, 1])
         full['slack'][ids] = slack
         return FleetResult(out_u[:, 0], out_u[:, 1], out_status, full['upsilon'], full['lie'],
-                           full['slack'], phi_term, counts)
+                           full['slack'], phi_term, counts, deadlock)
+
+    def _choose_senses(self, robots: np.ndarray, grad: np.ndarray, reach: float) -> None:
+        """Pick the sense of the detours that start now (see ``deadlock.choose_sense``)."""
+        started = self._detector.started[robots]
+        if not started.any():
+            return
+        src, diff, squared = self._pairs
+        outward = self.params['deadlock.outward']
+        starting = robots[started]
+        near = np.isin(src, starting) & (squared <= reach**2)
+        owner = np.searchsorted(starting, src[near])
+        away = diff[near] / np.sqrt(squared[near])[:, None]
+        current = self._detector.sense[starting]
+        scores = []
+        for sense in (current, -current):
+            direction = detour_direction(grad[started][owner], sense[owner], outward)
+            worst = np.full(len(starting), np.inf)
+            np.minimum.at(worst, owner, np.einsum('ij,ij->i', direction, away))
+            scores.append(worst)
+        keep = (scores[0] >= INTO_BLOCKER) | (scores[0] >= scores[1])
+        self._detector.sense[starting] = np.where(keep, current, -current)
 
     def _safety_relaxed(self, robot: int, g: np.ndarray, h: np.ndarray, count: int):
         """Rung 3 for one robot with OSQP (rows already built): command, status, slack."""

@@ -122,13 +122,13 @@ class ControllerLogic:
         neighbours = [p for name, p in self._poses.items() if name != self.robot]
         res = self.controller.compute(pose, neighbours)
         return self._publish(now, res.v, res.omega, res.status, res.upsilon, res.lie_norm,
-                             res.slack, res.solve_time, res.phi_term, res.reason)
+                             res.slack, res.solve_time, res.phi_term, res.reason, res.deadlock)
 
     def _publish(self, now: float, v: float, omega: float, status: str, upsilon: float,
                  lie_norm: float, slack: float, solve_time: float, phi_term: float,
-                 reason: str) -> List[Publication]:
+                 reason: str, deadlock: str = 'none') -> List[Publication]:
         report = ControllerStatus(now, self.robot, self.params['stage'], upsilon, lie_norm,
-                                  status, slack, solve_time, phi_term, reason)
+                                  status, slack, solve_time, phi_term, reason, deadlock)
         return [(cmd_vel_topic(self.robot), Velocity(now, v, omega)),
                 (status_topic(self.robot), report)]
 
@@ -189,6 +189,8 @@ class SupervisorLogic:
         self.algorithm = Algorithm1(self.params['robots'], self.params['mu_large'],
                                     resolve_mu_safe(self.params), self.params['deadlock.delta'])
         self.switches: List[Any] = []
+        #: Each robot's last reported deadlock state (``none``, ``stalled``, ``detour``).
+        self.deadlocks: Dict[str, str] = {name: 'none' for name in self.params['robots']}
 
     def subscriptions(self) -> Dict[str, Handler]:
         """Return every robot's status topic."""
@@ -200,6 +202,8 @@ class SupervisorLogic:
 
     def status_callback(self, msg: ControllerStatus, now: float) -> List[Publication]:
         """Advance the robot's stage machine; publish the switch it causes."""
+        if msg.robot in self.deadlocks:
+            self.deadlocks[msg.robot] = msg.deadlock
         if msg.qp_status == 'stopped' and msg.reason:
             return []
         switch = self.algorithm.report(msg.robot, msg.stage, msg.upsilon, msg.lie_norm, now)
@@ -212,7 +216,9 @@ class SupervisorLogic:
     def timer_callback(self, now: float) -> List[Publication]:
         """Publish every robot's stage."""
         stages = tuple((r, self.algorithm.stage(r)) for r in self.params['robots'])
-        return [(FLEET_STATUS_TOPIC, FleetStatus(now, stages, self.algorithm.all_converged))]
+        stalled = tuple(r for r, state in self.deadlocks.items() if state != 'none')
+        return [(FLEET_STATUS_TOPIC, FleetStatus(now, stages, self.algorithm.all_converged,
+                                                 stalled))]
 
     @property
     def done(self) -> bool:

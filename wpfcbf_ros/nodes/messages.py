@@ -61,6 +61,7 @@ class ControllerStatus:
     solve_time: float
     phi_term: float
     reason: str = ''
+    deadlock: str = 'none'
 
 
 @dataclass(frozen=True)
@@ -76,11 +77,12 @@ class FleetEvents:
 
 @dataclass(frozen=True)
 class FleetStatus:
-    """The supervisor's view: every robot's stage."""
+    """The supervisor's view: every robot's stage, and the robots in a multi-robot stall."""
 
     stamp: float
     stages: Tuple[Tuple[str, str], ...]
     all_converged: bool
+    stalled: Tuple[str, ...] = ()
 
 
 @dataclass(frozen=True)

@@ -34,7 +34,7 @@ def status_to_pairs(status: ControllerStatus) -> Pairs:
     """Return a controller status as (key, value) strings."""
     return [('robot', status.robot), ('stage', status.stage), ('qp_status', status.qp_status),
             *((k, repr(float(getattr(status, k)))) for k in _FLOATS),
-            ('reason', status.reason)]
+            ('reason', status.reason), ('deadlock', status.deadlock)]
 
 
 def status_from_pairs(pairs: Sequence[Tuple[str, str]], stamp: float) -> ControllerStatus:
@@ -53,7 +53,7 @@ def status_from_pairs(pairs: Sequence[Tuple[str, str]], stamp: float) -> Control
         return ControllerStatus(stamp, values['robot'], values['stage'], numbers['upsilon'],
                                 numbers['lie_norm'], values['qp_status'], numbers['slack'],
                                 numbers['solve_time'], numbers['phi_term'],
-                                values.get('reason', ''))
+                                values.get('reason', ''), values.get('deadlock', 'none'))
     except KeyError as exc:
         raise ValueError(f'controller status without key {exc.args[0]!r}') from exc
 
@@ -68,4 +68,5 @@ def events_to_pairs(events: FleetEvents) -> Pairs:
 
 def fleet_status_to_pairs(status: FleetStatus) -> Pairs:
     """Return every robot's stage, and whether all converged, as (key, value) strings."""
-    return [*status.stages, ('all_converged', str(status.all_converged).lower())]
+    return [*status.stages, ('all_converged', str(status.all_converged).lower()),
+            ('stalled', ' '.join(status.stalled))]

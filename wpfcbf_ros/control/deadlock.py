@@ -1,0 +1,169 @@
+# Copyright 2026 The wpfcbf_ros authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Multi-robot stall detection and its resolution: a detour along the level set.
+
+The paper's Algorithm 1 handles the singular set, where ``L_g Upsilon`` vanishes. A fleet has a
+second deadlock: several robots reach the same stretch of the boundary of G, the first ones
+enter and stop, and the others sit at the safety distance behind them, where the
+minimum-norm QP has no reason to move sideways. They can only turn, and their Upsilon stops
+improving.
+
+Detection (always on, reported in the status): a robot is *stalled* when
+Upsilon < -``deadlock.progress`` (clearly outside G: a robot that has arrived and is nudged a
+hair out of it is not stalled), its best Upsilon has not improved by ``deadlock.progress`` for
+``deadlock.window`` seconds, and a neighbour's virtual point is within
+``safety.distance + deadlock.activation``.
+
+Resolution (``deadlock.resolution: true``): a stalled robot *detours* for
+``deadlock.detour_time`` seconds. Its virtual point tracks a nominal velocity of
+``deadlock.detour_speed`` in the direction ``s t + beta n`` (normalised): ``t`` the tangent of
+the level set of Omega through it (grad Omega turned by +90 degrees), ``n`` the outward normal,
+``beta = deadlock.outward`` while a neighbour is within the activation distance and 0 once
+clear of it. The outward part leads around the robots already inside G. The sense ``s``
+(+1 or -1) is kept from one detour to the next, so a robot circulates around G until it finds
+room, unless it would lead straight at a blocker (:func:`choose_sense`). During the detour the
+FCBF row is soft: the objective is ``|R L (u - u_nominal)|^2 + w dist(u, FCBF half-plane)^2``
+(errors of the virtual point's velocity, so that turning to slide past a blocker costs no more
+than driving) with
+``w = deadlock.detour_weight``, i.e. the slack penalised by ``w / |L_g Upsilon|^2``
+(scale-free, where the ladder's penalty is 1e4); the safety, wall and actuator rows stay hard.
+When the detour ends the robot is back under the paper's FCBF, with its finite-time guarantee
+from wherever it is. With
+``deadlock.resolution: false`` nothing here changes a command.
+"""
+
+from typing import Any, Mapping, Tuple
+
+import numpy as np
+
+__all__ = ['DETOUR', 'NONE', 'STALLED', 'STATES', 'StallDetector', 'choose_sense',
+           'detour_direction', 'detour_velocity', 'detour_weight']
+
+NONE, STALLED, DETOUR = 0, 1, 2
+#: Names of the deadlock states, by code.
+STATES = ('none', 'stalled', 'detour')
+
+
+class StallDetector:
+    """
+    Stall detection and detour timing for ``n`` robots, one update per control step.
+
+    Parameters
+    ----------
+    n : int
+        Number of robots.
+    params : mapping
+        Controller parameters (``rate_hz``, ``deadlock.*``).
+
+    """
+
+    def __init__(self, n: int, params: Mapping[str, Any]) -> None:
+        rate = params['rate_hz']
+        self.window = max(1, round(params['deadlock.window'] * rate))
+        self.detour_steps = max(1, round(params['deadlock.detour_time'] * rate))
+        self.progress = params['deadlock.progress']
+        self.resolution = params['deadlock.resolution']
+        self.best = np.full(n, -np.inf)
+        self.since = np.zeros(n, dtype=np.int64)
+        self.detour_left = np.zeros(n, dtype=np.int64)
+        #: Sense of each robot's current detour (+1 or -1), and which detours just started.
+        self.sense = np.ones(n)
+        self.started = np.zeros(n, dtype=bool)
+
+    def update(self, upsilon: np.ndarray, blocked: np.ndarray) -> np.ndarray:
+        """
+        Advance one step; return each robot's state (``NONE``, ``STALLED`` or ``DETOUR``).
+
+        ``blocked`` says which robots have a neighbour within the activation distance.
+        """
+        improved = upsilon > self.best + self.progress
+        self.best = np.where(improved, upsilon, self.best)
+        self.since = np.where(improved, 0, self.since + 1)
+        stalled = (upsilon < -self.progress) & blocked & (self.since >= self.window)
+        state = np.where(stalled, STALLED, NONE)
+        self.started = np.zeros_like(stalled)
+        if self.resolution:
+            start = stalled & (self.detour_left == 0)
+            self.started = start
+            self.detour_left = np.where(start, self.detour_steps, self.detour_left)
+            detouring = self.detour_left > 0
+            state = np.where(detouring, DETOUR, state)
+            self.detour_left = np.maximum(self.detour_left - 1, 0)
+            ended = detouring & (self.detour_left == 0)
+            # a fresh window after each detour
+            self.best = np.where(ended, upsilon, self.best)
+            self.since = np.where(ended | detouring, 0, self.since)
+        return state
+
+
+def detour_direction(grad_omega: np.ndarray, sense: np.ndarray, outward: float) -> np.ndarray:
+    """Return the unit directions ``s t + beta n`` (normalised) of a detour; (..., 2)."""
+    norm = np.maximum(np.hypot(grad_omega[..., 0], grad_omega[..., 1]), 1e-12)
+    nx, ny = grad_omega[..., 0] / norm, grad_omega[..., 1] / norm
+    dx, dy = -sense * ny + outward * nx, sense * nx + outward * ny
+    size = np.hypot(dx, dy)
+    return np.stack((dx / size, dy / size), axis=-1)
+
+
+def detour_velocity(direction: np.ndarray, phi: np.ndarray, l: float,  # noqa: E741
+                    speed: float) -> np.ndarray:
+    """
+    Commands (v, omega) that move the virtual point in ``direction`` at ``speed``.
+
+    ``u = (R(phi) L)^-1 r_dot = (d . (cos, sin), d . (-sin, cos) / l) * speed``; (..., 2).
+    """
+    dx, dy = direction[..., 0], direction[..., 1]
+    c, s = np.cos(phi), np.sin(phi)
+    return speed * np.stack((dx * c + dy * s, (dy * c - dx * s) / l), axis=-1)
+
+
+#: A sense whose direction has ``d . away`` below this for a blocker leads into it.
+INTO_BLOCKER = -0.5
+
+
+def choose_sense(grad_omega: np.ndarray, outward: float, away: np.ndarray,
+                 current: float) -> float:
+    """
+    Sense (+1 or -1) of a new detour: the current one, unless it leads into a blocker.
+
+    ``away`` holds unit vectors from each blocking neighbour to this robot (k, 2); a sense leads
+    into a blocker when ``d . away < INTO_BLOCKER`` for one of them, and then the other sense is
+    taken if it does better.
+    """
+    if len(away) == 0:
+        return current
+    score = {s: float(np.min(away @ detour_direction(grad_omega, np.float64(s), outward)))
+             for s in (current, -current)}
+    if score[current] >= INTO_BLOCKER or score[current] >= score[-current]:
+        return current
+    return -current
+
+
+def detour_weight(lie: np.ndarray, weight: float, l: float) -> np.ndarray:  # noqa: E741
+    """
+    Slack penalty of a detour, ``weight / |L_g Upsilon S^-1|^2`` for rows ``lie`` (..., 2).
+
+    The detour measures commands through ``S = diag(1, l)`` (the virtual point's velocity), so
+    the distance to the FCBF half-plane is measured there too.
+    """
+    scaled = lie * np.array([1.0, 1.0 / l])
+    return weight / np.maximum(np.einsum('...d,...d->...', scaled, scaled), 1e-12)
+
+
+def blocked_by(squared_distances: np.ndarray, params: Mapping[str, Any]) -> Tuple[bool, float]:
+    """Return whether any neighbour is within the activation distance, and that distance."""
+    reach = params['safety.distance'] + params['deadlock.activation']
+    return bool(np.any(squared_distances <= reach**2)), reach

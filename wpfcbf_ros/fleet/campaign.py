@@ -1,0 +1,158 @@
+# Copyright 2026 The wpfcbf_ros authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Campaigns: many random layouts run headless, to measure how often a whole fleet arrives.
+
+Layouts follow the deadlock issue: the virtual point of every robot with Omega between 1.4 and 4,
+at least 0.3 m from the polar centre and 0.15 m inside the walls, robots at least 0.3 m apart,
+random headings; layout ``k`` of seed ``s`` is drawn from ``numpy.random.default_rng([s, k])``.
+Each layout runs the fleet-scale controller, the simulator and Algorithm 1 with a control step
+at every simulator step. The fleet *arrives* when every robot is in G at the same instant
+(Upsilon >= 0 under its current weights), stronger than Algorithm 1's per-robot, sticky
+``converged``: a robot pushed out of G by a neighbour after converging does not count. Heading
+errors are measured against their bounds at that instant.
+"""
+
+from dataclasses import dataclass
+import math
+import time
+from typing import Any, Callable, Dict, List, Mapping, Optional
+
+import numpy as np
+
+from wpfcbf_ros.control.controller import barrier_from_parameters
+from wpfcbf_ros.core.angles import wrap_angle
+from wpfcbf_ros.errors import ParameterError
+from wpfcbf_ros.fleet.algorithm1 import Algorithm1, resolve_mu_safe
+from wpfcbf_ros.fleet.batch import FleetController
+from wpfcbf_ros.fleet.config import FleetConfig
+from wpfcbf_ros.fleet.simulator import UnicycleFleet
+from wpfcbf_ros.params.schema import SIMULATOR
+from wpfcbf_ros.params.validate import validate_parameters
+
+__all__ = ['LayoutResult', 'random_layout', 'run_campaign', 'run_layout']
+
+OMEGA_RANGE = (1.4, 4.0)
+MIN_SEPARATION = 0.3
+CENTRE_CLEARANCE = 0.3
+WALL_CLEARANCE = 0.15
+
+
+def random_layout(rng: np.random.Generator, robots: int, controller: Mapping[str, Any],
+                  attempts: int = 200000) -> np.ndarray:
+    """Draw initial poses (N, 3) by rejection sampling; raise if the constraints cannot be met."""
+    barrier = barrier_from_parameters(controller)
+    l = controller['nid.l']  # noqa: E741
+    xmin, xmax, ymin, ymax = controller['arena.bounds']
+    centre = np.array(barrier.polar_centre)
+    poses: List[np.ndarray] = []
+    for _ in range(attempts):
+        pose = np.array([rng.uniform(xmin + WALL_CLEARANCE, xmax - WALL_CLEARANCE),
+                         rng.uniform(ymin + WALL_CLEARANCE, ymax - WALL_CLEARANCE),
+                         rng.uniform(-math.pi, math.pi)])
+        r = pose[:2] + l * np.array([math.cos(pose[2]), math.sin(pose[2])])
+        if np.hypot(*(r - centre)) < CENTRE_CLEARANCE or not \
+                OMEGA_RANGE[0] <= float(barrier.omega(r[0], r[1])) <= OMEGA_RANGE[1]:
+            continue
+        if all(np.hypot(*(pose[:2] - q[:2])) >= MIN_SEPARATION for q in poses):
+            poses.append(pose)
+            if len(poses) == robots:
+                return np.array(poses)
+    raise ParameterError('robots', f'could not place {robots} robots under the layout rules')
+
+
+@dataclass(frozen=True)
+class LayoutResult:
+    """Outcome of one layout."""
+
+    all_converged: bool
+    converge_time: Optional[float]
+    collisions: int
+    wall_violations: int
+    worst_heading_ratio: float
+    sim_time: float
+    stalls: int
+    detours: int
+
+
+def run_layout(poses: np.ndarray, config: FleetConfig, duration: float) -> LayoutResult:
+    """Run one layout to convergence or ``duration``."""
+    names = [f'robot_{i + 1}' for i in range(len(poses))]
+    sim_params = {k: v for k, v in config.simulator.items() if k in SIMULATOR}
+    sim_params.update(robots=names, initial_poses=poses.ravel().tolist())
+    sim = UnicycleFleet(validate_parameters(SIMULATOR, sim_params))
+    controller_params = dict(next(iter(config.controllers.values())))
+    controller_params.update(robot_name='', neighbours=())
+    ctl = FleetController(controller_params)
+    sup = config.supervisor
+    algorithm = Algorithm1(names, sup['mu_large'], resolve_mu_safe(sup), sup['deadlock.delta'])
+    weights = np.array([algorithm.weights('nominal')] * len(names))
+    collisions = walls = stalls = detours = 0
+    arrived = False
+    while True:
+        result = ctl.compute(sim.poses, weights[:, 0], weights[:, 1])
+        stalls += int(np.count_nonzero(result.deadlock == 1))
+        detours += int(np.count_nonzero(result.deadlock == 2))
+        for i, name in enumerate(names):
+            switch = algorithm.report(name, algorithm.stage(name), float(result.upsilon[i]),
+                                      float(result.lie_norm[i]), sim.time)
+            if switch is not None:
+                weights[i] = switch.mu1, switch.mu2
+        arrived = bool(np.all(result.upsilon >= 0.0))
+        if arrived or sim.time >= duration - 1e-9:
+            break
+        sim.set_commands(result.v, result.omega, sim.time)
+        report = sim.step()
+        collisions += len(report.collisions)
+        walls += len(report.wall_violations)
+    inside = result.upsilon >= 0.0
+    bounds = config.supervisor['barrier.sigma3'] / weights[:, 1] ** (
+        1.0 / config.supervisor['barrier.p'])
+    errors = np.abs(wrap_angle(sim.poses[:, 2] - result.phi_term))
+    ratio = float(np.max(errors[inside] / bounds[inside], initial=0.0))
+    return LayoutResult(arrived, sim.time if arrived else None, collisions, walls, ratio,
+                        sim.time, stalls, detours)
+
+
+def run_campaign(config: FleetConfig, robots: int, layouts: int, seed: int, duration: float,
+                 resolution: bool,
+                 progress: Callable[[int, int, LayoutResult], None] = lambda k, n, r: None
+                 ) -> Dict[str, Any]:
+    """Run ``layouts`` random layouts and summarise them (the ``campaign.json`` fields)."""
+    controllers = {name: dict(p, **{'deadlock.resolution': resolution})
+                   for name, p in config.controllers.items()}
+    config = FleetConfig(config.source, config.simulator, config.supervisor, controllers)
+    base = next(iter(controllers.values()))
+    start = time.perf_counter()
+    results = []
+    for k in range(layouts):
+        poses = random_layout(np.random.default_rng([seed, k]), robots, base)
+        results.append(run_layout(poses, config, duration))
+        progress(k + 1, layouts, results[-1])
+    times = [r.converge_time for r in results if r.all_converged]
+    summary = {'median': None, 'p95': None, 'max': None}
+    if times:
+        summary = {'median': float(np.median(times)), 'p95': float(np.percentile(times, 95)),
+                   'max': float(max(times))}
+    return {
+        'robots': robots, 'layouts': layouts, 'seed': seed, 'duration': duration,
+        'resolution': 'on' if resolution else 'off',
+        'all_converged_rate': sum(r.all_converged for r in results) / max(1, layouts),
+        'collisions': sum(r.collisions for r in results),
+        'wall_violations': sum(r.wall_violations for r in results),
+        'worst_heading_ratio': max((r.worst_heading_ratio for r in results), default=0.0),
+        'converge_time': summary,
+        'wall_time': time.perf_counter() - start,
+    }
