@@ -19,8 +19,7 @@ import numpy as np
 import pytest
 
 from wpfcbf_ros.control.exact2d import (min_norm_2d, min_norm_2d_batch, min_penalised_2d,
-                                        min_penalised_2d_batch, min_tracking_soft_2d,
-                                        min_tracking_soft_2d_batch)
+                                        min_penalised_2d_batch, min_tracking_soft_2d_batch)
 
 quadprog = pytest.importorskip('quadprog', reason='quadprog is the independent QP oracle')
 
@@ -105,29 +104,22 @@ def test_tracking_soft_matches_quadprog_on_the_slack_form(seed, rows):
     h = rng.normal(size=rows) - 0.5
     nominal = rng.normal(size=2) * 0.3
     w = 2.0
-    u = min_tracking_soft_2d(a, b, w, g, h, nominal)
-    # variables (u, delta): |u - nominal|^2 + w delta^2, a u + delta >= b, delta >= 0, g u >= h
-    hess = 2 * np.diag([1.0, 1.0, w])
-    lin = np.concatenate((-2 * nominal, [0.0]))
+
+    def tracking(scale):
+        u, ok = min_tracking_soft_2d_batch(a[None], np.array([b]), w, g[None], h[None],
+                                           nominal[None], omega_scale=scale)
+        return u[0] if ok[0] else None
+
+    # variables (u, delta): |S (u - nominal)|^2 + w delta^2, a u + delta >= b, delta >= 0,
+    # g u >= h, with S = diag(1, scale)
     big_g = np.vstack((np.append(a, 1.0), [0.0, 0.0, 1.0], np.column_stack((g, np.zeros(rows)))))
     big_h = np.concatenate(([b, 0.0], h))
-    ref = reference(hess, lin, big_g, big_h)
-    if ref is None or np.any(big_g @ ref < big_h - 1e-9):
-        assert u is None
-    else:
-        np.testing.assert_allclose(u, ref[:2], atol=1e-6)
-        ub, okb = min_tracking_soft_2d_batch(a[None], np.array([b]), w, g[None], h[None],
-                                             nominal[None])
-        assert okb[0]
-        np.testing.assert_allclose(ub[0], u, atol=1e-9)
-    # the same with the virtual point's metric diag(1, l^2) on the command error
-    s = 0.05
-    us = min_tracking_soft_2d(a, b, w, g, h, nominal, omega_scale=s)
-    metric = np.array([1.0, s * s])
-    ref = reference(2 * np.diag([1.0, s * s, w]), np.concatenate((-2 * metric * nominal, [0.0])),
-                    big_g, big_h)
-    if ref is not None and np.all(big_g @ ref >= big_h - 1e-9):
-        np.testing.assert_allclose(us, ref[:2], atol=1e-5)
-        ub, _ = min_tracking_soft_2d_batch(a[None], np.array([b]), w, g[None], h[None],
-                                           nominal[None], omega_scale=s)
-        np.testing.assert_allclose(ub[0], us, atol=1e-9)
+    for scale, atol in ((1.0, 1e-6), (0.05, 1e-5)):   # 0.05: the virtual point's metric
+        metric = np.array([1.0, scale * scale])
+        ref = reference(2 * np.diag([*metric, w]), np.concatenate((-2 * metric * nominal, [0.0])),
+                        big_g, big_h)
+        u = tracking(scale)
+        if ref is None or np.any(big_g @ ref < big_h - 1e-9):
+            assert u is None
+        else:
+            np.testing.assert_allclose(u, ref[:2], atol=atol)

@@ -21,10 +21,10 @@ from typing import Any, Dict, Iterable, Mapping, Optional, Sequence
 
 import numpy as np
 
-from wpfcbf_ros.control.deadlock import (blocked_by, choose_sense, DETOUR, detour_direction,
-                                         detour_velocity, detour_weight, STATES, StallDetector)
-from wpfcbf_ros.control.exact_qp import ExactQp
-from wpfcbf_ros.control.qp import FcbfQp, QpSolution
+from wpfcbf_ros.control.deadlock import (activation_reach, choose_senses, DETOUR,
+                                         detour_commands, STATES, StallDetector)
+from wpfcbf_ros.control.exact_qp import ExactQp, stack_rows
+from wpfcbf_ros.control.qp import FcbfQp, QpSolution, ROW_TOLERANCE
 from wpfcbf_ros.control.rows import actuator_rows, fcbf_row, nid_matrix, safety_rows, wall_rows
 from wpfcbf_ros.core.barrier import WeightedPolarBarrier
 from wpfcbf_ros.params.schema import CONTROLLER
@@ -183,25 +183,32 @@ class FcbfController:
         lie = np.array((state.lie_v, state.lie_omega))
         diff, squared, ignored = self._neighbour_offsets(neighbours, r, l)
         rows = self._rows(lie, upsilon, r, phi, diff, squared)
-        blocked, reach = blocked_by(squared, p)
-        detector = self._detector
-        state = int(detector.update(np.array([upsilon]), np.array([blocked]))[0])
-        if state == DETOUR:
-            grad = self._barrier.omega_gradient(r[0], r[1])
-            near = squared <= reach**2
-            if detector.started[0]:
-                away = diff[near] / np.sqrt(squared[near])[:, None]
-                detector.sense[0] = choose_sense(grad, p['deadlock.outward'], away,
-                                                 detector.sense[0])
-            outward = p['deadlock.outward'] if blocked else 0.0
-            direction = detour_direction(grad, detector.sense[0], outward)
-            nominal = detour_velocity(direction, phi, l, p['deadlock.detour_speed'])
-            solution = self._qp.solve(*rows, nominal=nominal, soft_weight=float(
-                detour_weight(lie, p['deadlock.detour_weight'], l)), omega_scale=l)
-        else:
+        near = squared <= activation_reach(p) ** 2
+        blocked = np.array([near.any()])
+        state = int(self._detector.update(np.array([upsilon]), blocked)[0])
+        solution = self._detour(rows, r, phi, blocked, diff[near], squared[near]) \
+            if state == DETOUR else None
+        if solution is None:
             solution = self._qp.solve(*rows)
         return self._result(solution, upsilon, lie, float(phi_term), len(squared), ignored,
                             start, STATES[state])
+
+    def _detour(self, rows, r: np.ndarray, phi: float, blocked: np.ndarray, diff: np.ndarray,
+                squared: np.ndarray) -> Optional[QpSolution]:
+        """One detour step (:mod:`~wpfcbf_ros.control.deadlock`); None if its hard rows fail."""
+        p, detector = self._params, self._detector
+        grad = self._barrier.omega_gradient(r[0], r[1])[None, :]
+        if detector.started[0]:
+            detector.sense = choose_senses(grad, detector.sense, p['deadlock.outward'],
+                                           np.zeros(len(squared), dtype=int),
+                                           diff / np.sqrt(squared)[:, None])
+        (lie, b), g, h = rows[0], *stack_rows(*rows[1:])
+        u, ok, slack = detour_commands(grad, np.array([phi]), detector.sense, blocked,
+                                       lie[None, :], np.array([b]), g[None], h[None], p)
+        if not ok[0]:
+            return None
+        status = 'fcbf_relaxed' if slack[0] > ROW_TOLERANCE else 'optimal'
+        return QpSolution(u[0], status, float(slack[0]), 0.0, 0)
 
     def _rows(self, lie, upsilon, r, phi, diff, squared):
         """FCBF, safety, wall and actuator rows of one step (the QP's arguments)."""

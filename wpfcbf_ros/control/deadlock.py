@@ -34,7 +34,7 @@ the level set of Omega through it (grad Omega turned by +90 degrees), ``n`` the 
 ``beta = deadlock.outward`` while a neighbour is within the activation distance and 0 once
 clear of it. The outward part leads around the robots already inside G. The sense ``s``
 (+1 or -1) is kept from one detour to the next, so a robot circulates around G until it finds
-room, unless it would lead straight at a blocker (:func:`choose_sense`). During the detour the
+room, unless it would lead straight at a blocker (:func:`choose_senses`). During the detour the
 FCBF row is soft: the objective is ``|R L (u - u_nominal)|^2 + w dist(u, FCBF half-plane)^2``
 (errors of the virtual point's velocity, so that turning to slide past a blocker costs no more
 than driving) with
@@ -49,8 +49,11 @@ from typing import Any, Mapping, Tuple
 
 import numpy as np
 
-__all__ = ['DETOUR', 'NONE', 'STALLED', 'STATES', 'StallDetector', 'choose_sense',
-           'detour_direction', 'detour_velocity', 'detour_weight']
+from wpfcbf_ros.control.exact2d import min_tracking_soft_2d_batch
+
+__all__ = ['DETOUR', 'INTO_BLOCKER', 'NONE', 'STALLED', 'STATES', 'StallDetector',
+           'activation_reach', 'choose_senses', 'detour_commands', 'detour_direction',
+           'detour_velocity', 'detour_weight']
 
 NONE, STALLED, DETOUR = 0, 1, 2
 #: Names of the deadlock states, by code.
@@ -134,22 +137,24 @@ def detour_velocity(direction: np.ndarray, phi: np.ndarray, l: float,  # noqa: E
 INTO_BLOCKER = -0.5
 
 
-def choose_sense(grad_omega: np.ndarray, outward: float, away: np.ndarray,
-                 current: float) -> float:
+def choose_senses(grad_omega: np.ndarray, current: np.ndarray, outward: float,
+                  owner: np.ndarray, away: np.ndarray) -> np.ndarray:
     """
-    Sense (+1 or -1) of a new detour: the current one, unless it leads into a blocker.
+    Senses (+1 or -1) of new detours: each robot's current one, unless it leads into a blocker.
 
-    ``away`` holds unit vectors from each blocking neighbour to this robot (k, 2); a sense leads
-    into a blocker when ``d . away < INTO_BLOCKER`` for one of them, and then the other sense is
-    taken if it does better.
+    ``grad_omega`` (k, 2) and ``current`` (k,) per starting robot; ``away`` (m, 2) holds unit
+    vectors from each blocking neighbour to its robot ``owner`` (m,). A sense leads into a
+    blocker when ``d . away < INTO_BLOCKER`` for one of them; the other sense is then taken if it
+    does better. A robot without blockers keeps its sense.
     """
-    if len(away) == 0:
-        return current
-    score = {s: float(np.min(away @ detour_direction(grad_omega, np.float64(s), outward)))
-             for s in (current, -current)}
-    if score[current] >= INTO_BLOCKER or score[current] >= score[-current]:
-        return current
-    return -current
+    scores = []
+    for sense in (current, -current):
+        direction = detour_direction(grad_omega[owner], sense[owner], outward)
+        worst = np.full(len(current), np.inf)
+        np.minimum.at(worst, owner, np.einsum('ij,ij->i', direction, away))
+        scores.append(worst)
+    keep = (scores[0] >= INTO_BLOCKER) | (scores[0] >= scores[1])
+    return np.where(keep, current, -current)
 
 
 def detour_weight(lie: np.ndarray, weight: float, l: float) -> np.ndarray:  # noqa: E741
@@ -163,7 +168,27 @@ def detour_weight(lie: np.ndarray, weight: float, l: float) -> np.ndarray:  # no
     return weight / np.maximum(np.einsum('...d,...d->...', scaled, scaled), 1e-12)
 
 
-def blocked_by(squared_distances: np.ndarray, params: Mapping[str, Any]) -> Tuple[bool, float]:
-    """Return whether any neighbour is within the activation distance, and that distance."""
-    reach = params['safety.distance'] + params['deadlock.activation']
-    return bool(np.any(squared_distances <= reach**2)), reach
+def activation_reach(params: Mapping[str, Any]) -> float:
+    """Return the distance within which a neighbour blocks a robot (m)."""
+    return params['safety.distance'] + params['deadlock.activation']
+
+
+def detour_commands(grad_omega: np.ndarray, phi: np.ndarray, sense: np.ndarray,
+                    blocked: np.ndarray, lie: np.ndarray, b: np.ndarray, g: np.ndarray,
+                    h: np.ndarray, params: Mapping[str, Any]
+                    ) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """
+    Solve the detour QP of ``k`` robots (the per-robot controller passes ``k = 1``).
+
+    ``lie`` (k, 2) and ``b`` (k,) are the FCBF rows, ``g`` (k, m, 2) and ``h`` (k, m) the other
+    rows, one-sided and hard. Returns the commands (k, 2), whether the hard rows were feasible
+    (k,) and the FCBF slack (k,); where infeasible the caller goes down the ordinary ladder.
+    """
+    l = params['nid.l']  # noqa: E741
+    outward = np.where(blocked, params['deadlock.outward'], 0.0)
+    direction = detour_direction(grad_omega, sense, outward)
+    nominal = detour_velocity(direction, phi, l, params['deadlock.detour_speed'])
+    u, ok = min_tracking_soft_2d_batch(lie, b, detour_weight(lie, params['deadlock.detour_weight'],
+                                                             l), g, h, nominal, omega_scale=l)
+    slack = np.maximum(0.0, b - np.einsum('nd,nd->n', lie, u))
+    return u, ok, slack

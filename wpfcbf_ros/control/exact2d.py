@@ -32,7 +32,7 @@ from typing import Optional, Tuple
 import numpy as np
 
 __all__ = ['min_norm_2d', 'min_norm_2d_batch', 'min_penalised_2d', 'min_penalised_2d_batch',
-           'min_tracking_soft_2d', 'min_tracking_soft_2d_batch', 'one_sided']
+           'min_tracking_soft_2d_batch', 'one_sided']
 
 
 def one_sided(a: np.ndarray, lower: np.ndarray, upper: np.ndarray):
@@ -219,38 +219,20 @@ def min_penalised_2d_batch(a: np.ndarray, b: np.ndarray, weight: float, g: np.nd
     return u_star + np.einsum('nde,ne->nd', m, z), ok
 
 
-def min_tracking_soft_2d(a: np.ndarray, b: float, weight: float, g: np.ndarray, h: np.ndarray,
-                         nominal: np.ndarray, omega_scale: float = 1.0,
-                         tol: float = 1e-9) -> Optional[np.ndarray]:
-    """
-    Return the optimum of ``min |S (u - u_nom)|^2 + weight max(0, b - a u)^2 s.t. g u >= h``.
-
-    The detour QP: the row ``a u >= b`` soft, the others hard; ``S = diag(1, omega_scale)``
-    (with ``omega_scale = l`` the error is that of the virtual point's velocity). In
-    ``u' = S u`` and ``w = u' - S u_nom`` it is the better of two pieces: ``a' w >= b'`` hard
-    (no slack, :func:`min_norm_2d`) and ``a' w <= b'`` with the penalty
-    (:func:`min_penalised_2d`). None if the hard rows are infeasible.
-    """
-    unscale = np.array([1.0, 1.0 / omega_scale])
-    a, g = a * unscale, g * unscale
-    nominal = nominal / unscale
-    shifted = h - g @ nominal
-    bs = b - float(a @ nominal)
-    best, best_value = None, np.inf
-    w = min_norm_2d(np.vstack((a, g)), np.concatenate(([bs], shifted)), tol)
-    if w is not None:
-        best, best_value = w, float(w @ w)
-    w = min_penalised_2d(a, bs, weight, np.vstack((g, -a)), np.concatenate((shifted, [-bs])),
-                         tol)
-    if w is not None and float(w @ w) + weight * (bs - float(a @ w)) ** 2 < best_value:
-        best = w
-    return None if best is None else (nominal + best) * unscale
-
-
 def min_tracking_soft_2d_batch(a: np.ndarray, b: np.ndarray, weight: float, g: np.ndarray,
                                h: np.ndarray, nominal: np.ndarray, omega_scale: float = 1.0,
                                tol: float = 1e-9) -> Tuple[np.ndarray, np.ndarray]:
-    """Solve :func:`min_tracking_soft_2d` for many robots; returns ``u`` (n, 2), ``feasible``."""
+    """
+    Solve ``min |S (u - u_nom)|^2 + weight max(0, b - a u)^2 s.t. g u >= h`` for many robots.
+
+    The detour QP: the row ``a u >= b`` soft, the others hard; ``S = diag(1, omega_scale)``
+    (with ``omega_scale = l`` the error is that of the virtual point's velocity); ``weight`` is a
+    number or one per robot. In ``u' = S u`` and ``w = u' - S u_nom`` it is the better of two
+    pieces: ``a' w >= b'`` hard (no slack, :func:`min_norm_2d_batch`) and ``a' w <= b'`` with the
+    penalty (:func:`min_penalised_2d_batch`). The two pieces cover every point the hard rows
+    admit, so a robot is infeasible exactly when its hard rows are. Returns ``u`` (n, 2) and
+    ``feasible`` (n,).
+    """
     unscale = np.array([1.0, 1.0 / omega_scale])
     a, g = a * unscale, g * unscale
     nominal = nominal / unscale

@@ -26,10 +26,22 @@ from typing import Optional, Tuple
 
 import numpy as np
 
-from wpfcbf_ros.control.exact2d import min_norm_2d, min_penalised_2d, min_tracking_soft_2d
-from wpfcbf_ros.control.qp import FCBF_WEIGHT, FcbfQp, QpSolution, ROW_TOLERANCE, Rows
+from wpfcbf_ros.control.exact2d import min_norm_2d, min_penalised_2d
+from wpfcbf_ros.control.qp import FCBF_WEIGHT, FcbfQp, QpSolution, Rows
 
-__all__ = ['ExactQp']
+__all__ = ['ExactQp', 'stack_rows']
+
+
+def stack_rows(safety: Rows, walls: Optional[Rows],
+               actuators: Tuple[np.ndarray, np.ndarray, np.ndarray]) -> Rows:
+    """Return the safety, wall and actuator rows as one-sided ``g u >= h`` (all but FCBF)."""
+    act_rows, act_lower, act_upper = actuators
+    parts = [safety[0], act_rows, -act_rows]
+    rhs = [safety[1], act_lower, -act_upper]
+    if walls is not None:
+        parts.append(walls[0])
+        rhs.append(walls[1])
+    return np.concatenate(parts), np.concatenate(rhs)
 
 
 class ExactQp:
@@ -40,26 +52,10 @@ class ExactQp:
         self._fallback: Optional[FcbfQp] = None
 
     def solve(self, fcbf: Tuple[np.ndarray, float], safety: Rows, walls: Optional[Rows],
-              actuators: Tuple[np.ndarray, np.ndarray, np.ndarray],
-              nominal: Optional[np.ndarray] = None, soft_weight: Optional[float] = None,
-              omega_scale: float = 1.0) -> QpSolution:
+              actuators: Tuple[np.ndarray, np.ndarray, np.ndarray]) -> QpSolution:
         """Solve down the ladder; see :meth:`FcbfQp.solve` for the arguments."""
-        act_rows, act_lower, act_upper = actuators
-        parts = [safety[0], act_rows, -act_rows]
-        rhs = [safety[1], act_lower, -act_upper]
-        if walls is not None:
-            parts.append(walls[0])
-            rhs.append(walls[1])
-        g = np.concatenate(parts)
-        h = np.concatenate(rhs)
+        g, h = stack_rows(safety, walls, actuators)
         a, b = np.asarray(fcbf[0], dtype=float), float(fcbf[1])
-        if nominal is not None:
-            u = min_tracking_soft_2d(a, b, soft_weight or self._weight, g, h,
-                                     np.asarray(nominal, dtype=float), omega_scale)
-            if u is not None:
-                slack = max(0.0, b - float(a @ u))
-                return QpSolution(u, 'fcbf_relaxed' if slack > ROW_TOLERANCE else 'optimal',
-                                  slack, 0.0, 0)
         u = min_norm_2d(np.concatenate((a[None, :], g)), np.concatenate(([b], h)))
         if u is not None:
             return QpSolution(u, 'optimal', 0.0, 0.0, 0)

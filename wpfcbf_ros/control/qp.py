@@ -38,7 +38,7 @@ import numpy as np
 import osqp
 from scipy import sparse
 
-from wpfcbf_ros.control.exact2d import min_norm_2d, min_tracking_soft_2d, one_sided
+from wpfcbf_ros.control.exact2d import min_norm_2d, one_sided
 
 __all__ = ['FCBF_WEIGHT', 'ROW_TOLERANCE', 'SAFETY_WEIGHT', 'STATUSES', 'FcbfQp', 'QpSolution']
 
@@ -122,19 +122,9 @@ class FcbfQp:
                            warm_starting=True)
 
     def solve(self, fcbf: Tuple[np.ndarray, float], safety: Rows, walls: Optional[Rows],
-              actuators: Tuple[np.ndarray, np.ndarray, np.ndarray],
-              nominal: Optional[np.ndarray] = None, soft_weight: Optional[float] = None,
-              omega_scale: float = 1.0) -> QpSolution:
+              actuators: Tuple[np.ndarray, np.ndarray, np.ndarray]) -> QpSolution:
         """
         Solve down the ladder and return the first answer whose rows hold.
-
-        With ``nominal`` (a detour, :mod:`~wpfcbf_ros.control.deadlock`) the objective is
-        ``|diag(1, omega_scale) (u - nominal)|^2`` and the FCBF row is soft, its slack penalised
-        by ``soft_weight``; the safety, wall and actuator rows stay hard. That problem, with a
-        penalty many orders of magnitude below the others, is one that ADMM resolves poorly
-        (feasible but suboptimal iterates), so it is solved exactly by
-        :func:`~wpfcbf_ros.control.exact2d.min_tracking_soft_2d`; only if its hard rows are
-        infeasible does the ladder go on, at the safety-relaxed rung.
 
         Parameters
         ----------
@@ -146,12 +136,6 @@ class FcbfQp:
             Arena rows, or None when the arena is disabled.
         actuators : (rows (2, 2), lower (2,), upper (2,))
             Actuator rows, always hard.
-        nominal : array (2,), optional
-            Command to track during a detour.
-        soft_weight : float, optional
-            Penalty of the FCBF slack during a detour.
-        omega_scale : float
-            During a detour the objective is ``(v - v_n)^2 + omega_scale^2 (omega - omega_n)^2``.
 
         """
         n_safety = len(safety[1])
@@ -174,20 +158,11 @@ class FcbfQp:
         a[self._actuators, :2] = actuators[0]
         lower[self._actuators] = actuators[1]
         upper[self._actuators] = actuators[2]
-        if nominal is not None:
-            rows = slice(1, self._slack_f_row)
-            g, h = one_sided(a[rows, :2], lower[rows], upper[rows])
-            u = min_tracking_soft_2d(np.asarray(fcbf[0], dtype=float), float(fcbf[1]),
-                                     soft_weight or self._weights[0], g, h,
-                                     np.asarray(nominal, dtype=float), omega_scale)
-            if u is not None:
-                slack = max(0.0, float(fcbf[1]) - float(np.dot(fcbf[0], u)))
-                return self._solution(np.array((u[0], u[1], slack, 0.0)), 0)
         iterations = 0
-        for rung in range(0 if nominal is None else 2, 3):
+        for rung in range(3):
             upper[self._slack_f_row] = 0.0 if rung == 0 else np.inf
             upper[self._slack_s_row] = np.inf if rung == 2 else 0.0
-            if rung == 0 or nominal is not None:
+            if rung == 0:
                 self._solver.update(Ax=a.T.ravel(), l=lower, u=upper)
             else:
                 self._solver.update(l=lower, u=upper)

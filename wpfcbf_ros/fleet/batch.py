@@ -31,10 +31,9 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from wpfcbf_ros.control.controller import barrier_from_parameters
-from wpfcbf_ros.control.deadlock import (DETOUR, detour_direction, detour_velocity,
-                                         detour_weight, INTO_BLOCKER, STATES, StallDetector)
-from wpfcbf_ros.control.exact2d import (min_norm_2d_batch, min_penalised_2d_batch,
-                                        min_tracking_soft_2d_batch)
+from wpfcbf_ros.control.deadlock import (activation_reach, choose_senses, DETOUR,
+                                         detour_commands, STATES, StallDetector)
+from wpfcbf_ros.control.exact2d import min_norm_2d_batch, min_penalised_2d_batch
 from wpfcbf_ros.control.qp import FCBF_WEIGHT, FcbfQp, ROW_TOLERANCE, STATUSES
 from wpfcbf_ros.control.rows import actuator_rows, WALL_NORMALS
 from wpfcbf_ros.params.schema import CONTROLLER
@@ -184,7 +183,7 @@ class FleetController:
             self._detector = StallDetector(n, p)
         full_upsilon = np.zeros(n)
         full_upsilon[ids] = upsilon
-        reach = p['safety.distance'] + p['deadlock.activation']
+        reach = activation_reach(p)
         deadlock = self._detector.update(full_upsilon, nearest <= reach**2).astype(np.int8)
         deadlock[~active] = 0
         detour = deadlock[ids] == DETOUR
@@ -196,15 +195,11 @@ class FleetController:
             d = np.flatnonzero(detour)
             grad = self.barrier.omega_gradient(ra[d, 0], ra[d, 1])
             self._choose_senses(ids[d], grad, reach)
-            outward = np.where(nearest[ids[d]] <= reach**2, p['deadlock.outward'], 0.0)
-            direction = detour_direction(grad, self._detector.sense[ids[d]], outward)
-            nominal = detour_velocity(direction, pa[d], l, p['deadlock.detour_speed'])
-            ud, okd = min_tracking_soft_2d_batch(
-                lie[d], b[d], detour_weight(lie[d], p['deadlock.detour_weight'], l), g[d, 1:],
-                h[d, 1:], nominal, omega_scale=l)
+            ud, okd, sd = detour_commands(grad, pa[d], self._detector.sense[ids[d]],
+                                          nearest[ids[d]] <= reach**2, lie[d], b[d], g[d, 1:],
+                                          h[d, 1:], p)
             hit = d[okd]
-            u[hit], ok[hit] = ud[okd], True
-            slack[hit] = np.maximum(0.0, b[hit] - np.einsum('nd,nd->n', lie[hit], u[hit]))
+            u[hit], ok[hit], slack[hit] = ud[okd], True, sd[okd]
             status[hit] = np.where(slack[hit] > ROW_TOLERANCE, 1, 0)
         # The FCBF row asking more than the actuators can give: the all-hard rung is infeasible.
         maybe = np.flatnonzero(~ok & (b <= self._support(lie) + 1e-9 * (1.0 + np.abs(b))))
@@ -233,25 +228,16 @@ class FleetController:
                            full['slack'], phi_term, counts, deadlock)
 
     def _choose_senses(self, robots: np.ndarray, grad: np.ndarray, reach: float) -> None:
-        """Pick the sense of the detours that start now (see ``deadlock.choose_sense``)."""
+        """Pick the sense of the detours that start now (``deadlock.choose_senses``)."""
         started = self._detector.started[robots]
         if not started.any():
             return
         src, diff, squared = self._pairs
-        outward = self.params['deadlock.outward']
         starting = robots[started]
         near = np.isin(src, starting) & (squared <= reach**2)
-        owner = np.searchsorted(starting, src[near])
-        away = diff[near] / np.sqrt(squared[near])[:, None]
-        current = self._detector.sense[starting]
-        scores = []
-        for sense in (current, -current):
-            direction = detour_direction(grad[started][owner], sense[owner], outward)
-            worst = np.full(len(starting), np.inf)
-            np.minimum.at(worst, owner, np.einsum('ij,ij->i', direction, away))
-            scores.append(worst)
-        keep = (scores[0] >= INTO_BLOCKER) | (scores[0] >= scores[1])
-        self._detector.sense[starting] = np.where(keep, current, -current)
+        self._detector.sense[starting] = choose_senses(
+            grad[started], self._detector.sense[starting], self.params['deadlock.outward'],
+            np.searchsorted(starting, src[near]), diff[near] / np.sqrt(squared[near])[:, None])
 
     def _safety_relaxed(self, robot: int, g: np.ndarray, h: np.ndarray, count: int):
         """Rung 3 for one robot with OSQP (rows already built): command, status, slack."""
