@@ -14,7 +14,7 @@
 
 """The exact two-unknown QP solvers against quadprog on random instances."""
 
-from hypothesis import given, settings, strategies as st
+from hypothesis import example, given, settings, strategies as st
 import numpy as np
 import pytest
 
@@ -31,6 +31,20 @@ def reference(hess, lin, g, h):
         return None
 
 
+def check_against(u, ref, g, h, atol):
+    """
+    Compare with quadprog; where it gives up, an answer must still be feasible.
+
+    quadprog declares some thin but feasible strips (two nearly opposite rows) inconsistent;
+    the enumeration then finds a point on them, which is checked row by row.
+    """
+    if ref is None or np.any(g @ ref < h - 1e-9):
+        assert u is None or np.all(g @ u >= h - 1e-9)
+    else:
+        assert u is not None
+        np.testing.assert_allclose(u, ref, atol=atol)
+
+
 @settings(max_examples=400, deadline=None)
 @given(seed=st.integers(0, 2**32 - 1), rows=st.integers(1, 25))
 def test_min_norm_matches_quadprog(seed, rows):
@@ -38,16 +52,12 @@ def test_min_norm_matches_quadprog(seed, rows):
     g = rng.normal(size=(rows, 2))
     h = rng.normal(size=rows) - 0.3
     u = min_norm_2d(g, h)
-    ref = reference(2 * np.eye(2), np.zeros(2), g, h)
-    if ref is None or np.any(g @ ref < h - 1e-9):
-        assert u is None
-    else:
-        assert u is not None
-        np.testing.assert_allclose(u, ref, atol=1e-7)
+    check_against(u, reference(2 * np.eye(2), np.zeros(2), g, h), g, h, 1e-7)
 
 
 @settings(max_examples=300, deadline=None)
 @given(seed=st.integers(0, 2**32 - 1), rows=st.integers(1, 12))
+@example(seed=1045104, rows=3)          # a thin strip quadprog calls inconsistent
 def test_penalised_matches_quadprog(seed, rows):
     rng = np.random.default_rng(seed)
     a = rng.normal(size=2) * 5
@@ -57,11 +67,8 @@ def test_penalised_matches_quadprog(seed, rows):
     w = 1e3
     u = min_penalised_2d(a, b, w, g, h)
     # |u|^2 + w (b - a u)^2 = u^T (I + w a a^T) u - 2 w b a u + const
-    ref = reference(2 * (np.eye(2) + w * np.outer(a, a)), -2 * w * b * a, g, h)
-    if ref is None or np.any(g @ ref < h - 1e-9):
-        assert u is None
-    else:
-        np.testing.assert_allclose(u, ref, atol=1e-6)
+    check_against(u, reference(2 * (np.eye(2) + w * np.outer(a, a)), -2 * w * b * a, g, h), g,
+                  h, 1e-6)
 
 
 def test_zero_rows_only_test_feasibility():

@@ -14,14 +14,13 @@
 
 """The fleet: simulator rules, Algorithm 1, the bus, configuration files and the case study."""
 
-import csv
-import json
 import math
 from pathlib import Path
 
 import numpy as np
 import pytest
 
+from case_study_claims import assert_case_study_claims
 from wpfcbf_ros import ParameterError, WeightedPolarBarrier
 from wpfcbf_ros.cli.main import main as wpfcbf
 from wpfcbf_ros.core.analysis import mu_bounds
@@ -31,7 +30,11 @@ from wpfcbf_ros.fleet.metrics import fleet_metrics
 from wpfcbf_ros.fleet.run import perturbed, run_fleet
 from wpfcbf_ros.fleet.simulator import UnicycleFleet
 from wpfcbf_ros.nodes import ControllerLogic, InProcessBus, SupervisorLogic
-from wpfcbf_ros.nodes.messages import ControllerStatus, Odometry
+from wpfcbf_ros.nodes.messages import (ControllerStatus, FleetEvents, FleetStatus, Odometry,
+                                       ParameterChange)
+from wpfcbf_ros.nodes.status_codec import (events_diagnostic, events_from_pairs,
+                                           fleet_status_diagnostic, fleet_status_from_pairs,
+                                           status_diagnostic, status_from_pairs)
 from wpfcbf_ros.nodes.topics import cmd_vel_topic, odom_topic, parameter_topic, status_topic
 from wpfcbf_ros.params.schema import SUPERVISOR
 from wpfcbf_ros.params.validate import validate_parameters
@@ -158,6 +161,39 @@ def test_supervisor_ignores_stopped_reports():
     assert sup.status_callback(msg, 0.0) == [] and sup.algorithm.stage('r') == 'nominal'
 
 
+def test_supervisor_resends_a_switch_the_controller_did_not_take():
+    sup = SupervisorLogic({'robots': ['r'], 'switch_retry': 1.0})
+    report = ControllerStatus(0.0, 'r', 'nominal', 0.5, 1.0, 'optimal', 0.0, 0.0, 0.0)
+    (topic, change), = sup.status_callback(report, 0.0)
+    assert topic == parameter_topic('r') and dict(change.values)['stage'] == 'converged'
+    # Reports under the old stage (the change in flight, or lost): nothing until switch_retry.
+    assert sup.status_callback(report, 0.5) == []
+    (_, again), = sup.status_callback(report, 1.0)
+    assert again.values == change.values and sup.status_callback(report, 1.5) == []
+    # A controller that restarted reports its configured stage, stopped: it is sent the switch.
+    restarted = ControllerStatus(0.0, 'r', 'nominal', 0.0, 0.0, 'stopped', 0.0, 0.0, 0.0,
+                                 'no odometry yet')
+    assert sup.status_callback(restarted, 2.1)[0][1].values == change.values
+    assert len(sup.switches) == 1 and sup.algorithm.history('r')[-1] == (0.0, 'converged')
+
+
+def test_status_messages_round_trip_through_their_key_value_pairs():
+    status = ControllerStatus(1.0, 'r', 'stage1', -0.1, 2.0, 'stopped', 0.0, 1e-4, 0.2, 'why',
+                              'detour')
+    d = status_diagnostic(status)
+    assert (d.level, d.message) == (2, 'stopped') and status_from_pairs(d.pairs, 1.0) == status
+    events = FleetEvents(2.0, (('a', 'b'), ('a', 'c')), ('d',), ('e', 'f'), 0.1)
+    d = events_diagnostic(events)
+    assert d.level == 2 and events_from_pairs(d.pairs, 2.0) == events
+    fleet = FleetStatus(3.0, (('a', 'converged'), ('b', 'nominal')), False, ('b',))
+    d = fleet_status_diagnostic(fleet)
+    assert d.level == 1 and fleet_status_from_pairs(d.pairs, 3.0) == fleet
+    with pytest.raises(ValueError, match='all_converged'):
+        fleet_status_from_pairs([('a', 'converged')], 0.0)
+    with pytest.raises(ValueError, match='min_pair_distance'):
+        events_from_pairs([('collisions', ''), ('wall_violations', ''), ('timed_out', '')], 0.0)
+
+
 # -- controller node logic ----------------------------------------------------------------------
 def test_controller_logic_stops_on_stale_or_missing_odometry():
     ctl = ControllerLogic({'robot_name': 'r', 'odom_timeout': 0.5})
@@ -178,6 +214,17 @@ def test_controller_logic_rejects_bad_parameters_and_keeps_the_old_ones():
     assert ctl.params['barrier.mu2'] == 100.0
     with pytest.raises(ParameterError, match='robot_name'):
         ControllerLogic({})
+
+
+def test_parameter_topic_changes_are_typed_as_ros_parameter_changes():
+    ctl = ControllerLogic({'robot_name': 'r'})
+    logged = []
+    ctl.log = logged.append
+    ctl.parameter_callback(ParameterChange(0.0, (('barrier.mu2', 5),)), 0.0)   # int, not double
+    assert not ctl.last_parameter_result.successful and ctl.params['barrier.mu2'] == 100.0
+    assert 'barrier.mu2' in logged[0]
+    ctl.parameter_callback(ParameterChange(0.0, (('stage', 'stage1'), ('barrier.mu2', 5.0))), 0.0)
+    assert ctl.last_parameter_result.successful and ctl.params['stage'] == 'stage1'
 
 
 # -- configuration files ------------------------------------------------------------------------
@@ -230,21 +277,7 @@ def case_study(tmp_path_factory):
 def test_case_study_meets_the_papers_claims(case_study):
     code, out = case_study
     assert code == 0
-    metrics = json.loads((out / 'metrics.json').read_text())
-    fleet_m = metrics['fleet']
-    assert fleet_m['all_converged'] and fleet_m['max_converge_time'] <= 60.0
-    assert fleet_m['collisions'] == 0 and fleet_m['wall_violations'] == 0
-    assert fleet_m['min_pair_distance'] >= 0.135
-    assert len(metrics['robots']) == 6
-    for r in metrics['robots']:
-        assert r['converged'] and r['heading_error'] <= r['heading_bound']
-        assert r['heading_bound'] == pytest.approx(math.pi / 20 / 100 ** 0.25)
-    with (out / 'trajectories.csv').open() as f:
-        rows = list(csv.DictReader(f))
-    assert len(rows) > 1000 and {r['robot'] for r in rows} == {f'robot_{i}' for i in range(1, 7)}
-    for column in ('time', 'x', 'y', 'phi', 'v', 'omega', 'upsilon', 'phi_term'):
-        assert all(math.isfinite(float(r[column])) for r in rows), column
-    assert (out / 'case_study.png').stat().st_size > 10000
+    assert_case_study_claims(out)
 
 
 def test_same_seed_same_metrics():

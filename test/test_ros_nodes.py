@@ -25,6 +25,7 @@ rclpy = pytest.importorskip(
 
 from geometry_msgs.msg import Twist  # noqa: E402
 from nav_msgs.msg import Odometry  # noqa: E402
+from rcl_interfaces.msg import ParameterEvent  # noqa: E402
 from rclpy.executors import SingleThreadedExecutor  # noqa: E402
 from rclpy.parameter import Parameter  # noqa: E402
 from rclpy.parameter_client import AsyncParameterClient  # noqa: E402
@@ -90,6 +91,24 @@ def test_stage_switch_through_the_parameter_client(executor):
     assert all(r.successful for r in future.result().results)
     assert controller.logic.params['stage'] == 'stage2'
     assert controller.logic.controller.barrier.mu1 == 0.0
+
+
+def test_stage_switch_through_the_parameter_request_topic(executor):
+    controller = add(executor, ControllerNode(namespace='robot_1'))
+    helper = add(executor, rclpy.create_node('helper'))
+    requests = helper.create_publisher(ParameterEvent, '/robot_1/controller/parameter_requests',
+                                       10)
+    msg = ParameterEvent(node='/robot_1/controller', changed_parameters=[
+        Parameter('stage', value='stage1').to_parameter_msg(),
+        Parameter('barrier.mu2', value=0.5).to_parameter_msg(),
+        Parameter('fcbf.rho', value=3.0).to_parameter_msg()])
+
+    def applied():
+        requests.publish(msg)
+        return controller.get_parameter('stage').value == 'stage1'
+    assert spin_until(executor, applied)
+    assert controller.logic.params['barrier.mu2'] == 0.5
+    assert controller.get_parameter('fcbf.rho').value == 0.5      # rejected, kept
 
 
 def test_controller_commands_from_odometry_and_stops_without(executor):

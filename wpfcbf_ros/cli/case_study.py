@@ -19,10 +19,11 @@ from pathlib import Path
 import sys
 
 from wpfcbf_ros.fleet.config import load_fleet_config
-from wpfcbf_ros.fleet.metrics import fleet_metrics, write_metrics, write_trajectories
+from wpfcbf_ros.fleet.metrics import (FleetOutcome, outcome_metrics, run_outcome, write_metrics,
+                                      write_trajectories)
 from wpfcbf_ros.fleet.run import perturbed, run_fleet
 
-__all__ = ['add_arguments', 'main']
+__all__ = ['add_arguments', 'main', 'write_outputs']
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -50,16 +51,21 @@ def main(args: argparse.Namespace) -> int:
     print(f'case study: {len(config.robots)} robots, parameters from {config.source}')
     run = run_fleet(config, args.duration, progress=_progress)
     sys.stderr.write('\n')
-    metrics = fleet_metrics(run)
+    return write_outputs(run_outcome(run), args)
+
+
+def write_outputs(outcome: FleetOutcome, args: argparse.Namespace) -> int:
+    """Write metrics.json, trajectories.csv and the figure; print the table; 0 if converged."""
+    metrics = outcome_metrics(outcome)
     args.out.mkdir(parents=True, exist_ok=True)
     write_metrics(metrics, args.out / 'metrics.json')
-    write_trajectories(run, args.out / 'trajectories.csv')
+    write_trajectories(outcome.recorder, args.out / 'trajectories.csv')
     if not args.no_plot:
         # matplotlib is imported only when a figure is wanted
         from wpfcbf_ros.cli.plotting import plot_case_study, write_animation  # noqa: PLC0415
-        plot_case_study(run, metrics, args.out / 'case_study.png')
-        if args.animate:
-            write_animation(run, args.out / 'case_study.gif')
+        plot_case_study(outcome, metrics, args.out / 'case_study.png')
+        if getattr(args, 'animate', False):
+            write_animation(outcome, args.out / 'case_study.gif')
     print(f'{"robot":<10} {"converged":>9} {"time (s)":>9} {"heading err":>12} {"bound":>8}')
     for r in metrics['robots']:
         t = f'{r["converge_time"]:.2f}' if r['converged'] else '-'

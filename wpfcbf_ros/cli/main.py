@@ -18,7 +18,8 @@ import argparse
 import sys
 from typing import List, Optional
 
-from wpfcbf_ros.cli import bench, campaign, case_study
+from wpfcbf_ros.cli import bench, campaign, case_study, fleet, node
+from wpfcbf_ros.cli.dds_support import MissingDependencyError
 from wpfcbf_ros.errors import ParameterError
 
 __all__ = ['main']
@@ -38,6 +39,12 @@ def build_parser() -> argparse.ArgumentParser:
     campaign_parser = sub.add_parser('campaign', help='run random layouts headless')
     campaign.add_arguments(campaign_parser)
     campaign_parser.set_defaults(run=campaign.main)
+    node_parser = sub.add_parser('node', help='run one node as its own process (over DDS)')
+    node.add_arguments(node_parser)
+    node_parser.set_defaults(run=node.main)
+    fleet_parser = sub.add_parser('fleet', help='run a fleet, one process per node over DDS')
+    fleet.add_arguments(fleet_parser)
+    fleet_parser.set_defaults(run=fleet.main)
     return parser
 
 
@@ -46,7 +53,7 @@ def main(argv: Optional[List[str]] = None) -> int:
     args = build_parser().parse_args(argv)
     try:
         return args.run(args)
-    except ParameterError as exc:
+    except (ParameterError, MissingDependencyError) as exc:
         print(f'wpfcbf: error: {exc}', file=sys.stderr)
         return 2
 

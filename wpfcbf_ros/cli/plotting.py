@@ -24,7 +24,8 @@ import numpy as np
 
 from wpfcbf_ros.control.controller import barrier_from_parameters
 from wpfcbf_ros.core.angles import wrap_angle
-from wpfcbf_ros.fleet.run import COLUMNS, FleetRun
+from wpfcbf_ros.fleet.metrics import FleetOutcome
+from wpfcbf_ros.fleet.run import COLUMNS
 
 __all__ = ['plot_case_study', 'write_animation']
 
@@ -33,7 +34,7 @@ FOV_RADIUS = 0.18
 ARROW = 0.14
 
 
-def _series(run: FleetRun) -> Dict[str, Dict[str, np.ndarray]]:
+def _series(run: FleetOutcome) -> Dict[str, Dict[str, np.ndarray]]:
     """Return the recorded columns per robot."""
     rows = run.recorder.rows
     out = {}
@@ -44,8 +45,8 @@ def _series(run: FleetRun) -> Dict[str, Dict[str, np.ndarray]]:
     return out
 
 
-def _draw_map(ax, run: FleetRun) -> None:
-    params = next(iter(run.controllers.values())).params
+def _draw_map(ax, run: FleetOutcome) -> None:
+    params = run.robots[0].params
     barrier = barrier_from_parameters(params)
     xmin, xmax, ymin, ymax = params['arena.bounds']
     gx, gy = np.meshgrid(np.linspace(xmin, xmax, 400), np.linspace(ymin, ymax, 260))
@@ -63,13 +64,13 @@ def _draw_map(ax, run: FleetRun) -> None:
         c = colours[k % 10]
         ax.plot(s['x'], s['y'], color=c, lw=1.3, label=name)
         ax.plot(s['x'][0], s['y'][0], 'o', color=c, mfc='white', ms=6)
-        x, y, phi = run.simulator.fleet.pose(k)
+        x, y, phi = run.robots[k].final_pose
         ax.plot(x, y, 'o', color=c, ms=6)
-        status = run.recorder.statuses.get(name)
+        phi_term = run.robots[k].phi_term
         ax.add_patch(Wedge((x, y), FOV_RADIUS, np.degrees(phi) - FOV_HALF_ANGLE_DEG,
                            np.degrees(phi) + FOV_HALF_ANGLE_DEG, color='green', alpha=0.18))
-        if status is not None:
-            ax.arrow(x, y, ARROW * np.cos(status.phi_term), ARROW * np.sin(status.phi_term),
+        if phi_term is not None:
+            ax.arrow(x, y, ARROW * np.cos(phi_term), ARROW * np.sin(phi_term),
                      color='red', width=0.006, length_includes_head=True)
         ax.arrow(x, y, 0.8 * ARROW * np.cos(phi), 0.8 * ARROW * np.sin(phi), color='black',
                  width=0.004, length_includes_head=True)
@@ -82,7 +83,7 @@ def _draw_map(ax, run: FleetRun) -> None:
     ax.legend(loc='lower right', fontsize=7, ncol=2)
 
 
-def plot_case_study(run: FleetRun, metrics: Dict[str, Any], path: Path) -> None:
+def plot_case_study(run: FleetOutcome, metrics: Dict[str, Any], path: Path) -> None:
     """Write the case study figure: map, Upsilon(t) and heading error against its bound."""
     fig = Figure(figsize=(13, 6.5), layout='constrained')
     grid = fig.add_gridspec(2, 2, width_ratios=[1.6, 1.0])
@@ -110,7 +111,7 @@ def plot_case_study(run: FleetRun, metrics: Dict[str, Any], path: Path) -> None:
     fig.savefig(path, dpi=130)
 
 
-def write_animation(run: FleetRun, path: Path, frame_step: float = 0.33) -> None:
+def write_animation(run: FleetOutcome, path: Path, frame_step: float = 0.33) -> None:
     """Write an animated GIF of the robots' motion over the region G."""
     series = _series(run)
     times = next(iter(series.values()))['time']

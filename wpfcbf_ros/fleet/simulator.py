@@ -31,7 +31,7 @@ from wpfcbf_ros.core.angles import wrap_angle
 from wpfcbf_ros.params.schema import SIMULATOR
 from wpfcbf_ros.params.validate import validate_parameters
 
-__all__ = ['StepReport', 'UnicycleFleet']
+__all__ = ['StepReport', 'UnicycleFleet', 'collision_centres']
 
 #: Above this many robots, pairs are found with a k-d tree instead of all pairs.
 ALL_PAIRS_LIMIT = 64
@@ -66,6 +66,12 @@ class StepReport:
     timed_out: Tuple[int, ...]
     saturated: Tuple[int, ...]
     min_pair_distance: float
+
+
+def collision_centres(poses: np.ndarray, offset: float) -> np.ndarray:
+    """Return the points ``offset`` ahead of each robot centre, (N, 2), of poses (N, 3)."""
+    phi = poses[:, 2]
+    return poses[:, :2] + offset * np.stack((np.cos(phi), np.sin(phi)), axis=-1)
 
 
 class UnicycleFleet:
@@ -141,9 +147,7 @@ class UnicycleFleet:
 
     def collision_centres(self) -> np.ndarray:
         """Points ``collision.offset`` ahead of each robot centre, (N, 2)."""
-        off = self.params['collision.offset']
-        phi = self.poses[:, 2]
-        return self.poses[:, :2] + off * np.stack((np.cos(phi), np.sin(phi)), axis=-1)
+        return collision_centres(self.poses, self.params['collision.offset'])
 
     def collisions(self) -> Tuple[Tuple[Tuple[int, int], ...], float]:
         """Pairs closer than ``collision.distance`` and the smallest pair distance."""

@@ -42,6 +42,10 @@ Publication = Tuple[str, Any]
 Handler = Callable[..., List[Publication]]
 
 
+def _ignore(text: str) -> None:
+    """Drop a log line (no transport attached)."""
+
+
 @dataclass(frozen=True)
 class SetResult:
     """Outcome of a parameter change, as rcl_interfaces/SetParametersResult reports it."""
@@ -69,6 +73,8 @@ class ControllerLogic:
         self._poses: Dict[str, Tuple[float, float, float]] = {}
         self._own_stamp = -math.inf
         self.last_parameter_result = SetResult(True)
+        #: Where the node reports what it rejects; a transport sets its logger here.
+        self.log: Callable[[str], None] = _ignore
 
     @property
     def params(self) -> Dict[str, Any]:
@@ -82,6 +88,10 @@ class ControllerLogic:
             subs[odom_topic(other)] = self._neighbour_callback(other)
         subs[parameter_topic(self.robot)] = self.parameter_callback
         return subs
+
+    def publications(self) -> List[str]:
+        """Return the topics this node publishes on."""
+        return [cmd_vel_topic(self.robot), status_topic(self.robot)]
 
     def timers(self) -> List[Tuple[float, Handler]]:
         """Return the control timer."""
@@ -100,8 +110,16 @@ class ControllerLogic:
         return callback
 
     def parameter_callback(self, msg: ParameterChange, now: float) -> List[Publication]:
-        """Apply a parameter change from the parameter topic."""
-        self.last_parameter_result = self.set_parameters(dict(msg.values))
+        """
+        Apply a parameter change from the parameter topic, as a ROS parameter change is applied.
+
+        The types are checked strictly (an integer is not a double, as in ROS 2); a rejected
+        change leaves every parameter as it was and is logged.
+        """
+        result = self.set_parameters(dict(msg.values), strict=True)
+        self.last_parameter_result = result
+        if not result.successful:
+            self.log(f'rejected parameters {dict(msg.values)}: {result.reason}')
         return []
 
     def set_parameters(self, values: Mapping[str, Any], strict: bool = False) -> SetResult:
@@ -148,6 +166,10 @@ class SimulatorLogic:
         return {cmd_vel_topic(name): self._command_callback(i)
                 for i, name in enumerate(self.fleet.names)}
 
+    def publications(self) -> List[str]:
+        """Return the topics this node publishes on."""
+        return [*(odom_topic(name) for name in self.fleet.names), EVENTS_TOPIC]
+
     def timers(self) -> List[Tuple[float, Handler]]:
         """Return the integration timer."""
         return [(self.params['dt'], self.timer_callback)]
@@ -167,10 +189,15 @@ class SimulatorLogic:
                 for i, name in enumerate(f.names)]
 
     def timer_callback(self, now: float) -> List[Publication]:
-        """Integrate one step, then publish odometry and any rule violation."""
+        """
+        Integrate one step, then publish odometry and any rule violation.
+
+        What it publishes is stamped with the simulated time it reached, whatever ``now`` is.
+        """
         report = self.fleet.step()
         self.last_report = report
         self.min_pair_distance = min(self.min_pair_distance, report.min_pair_distance)
+        now = self.fleet.time
         out = self.odometry(now)
         if report.collisions or report.wall_violations or report.timed_out:
             names = self.fleet.names
@@ -189,6 +216,8 @@ class SupervisorLogic:
         self.algorithm = Algorithm1(self.params['robots'], self.params['mu_large'],
                                     resolve_mu_safe(self.params), self.params['deadlock.delta'])
         self.switches: List[Any] = []
+        #: The last switch sent to each robot and when; resent while the robot reports another.
+        self._sent: Dict[str, Tuple[ParameterChange, float]] = {}
         #: Each robot's last reported deadlock state (``none``, ``stalled``, ``detour``).
         self.deadlocks: Dict[str, str] = {name: 'none' for name in self.params['robots']}
 
@@ -196,14 +225,26 @@ class SupervisorLogic:
         """Return every robot's status topic."""
         return {status_topic(name): self.status_callback for name in self.params['robots']}
 
+    def publications(self) -> List[str]:
+        """Return the topics this node publishes on."""
+        return [*(parameter_topic(name) for name in self.params['robots']), FLEET_STATUS_TOPIC]
+
     def timers(self) -> List[Tuple[float, Handler]]:
         """Return the fleet status timer."""
         return [(1.0 / self.params['rate_hz'], self.timer_callback)]
 
     def status_callback(self, msg: ControllerStatus, now: float) -> List[Publication]:
-        """Advance the robot's stage machine; publish the switch it causes."""
-        if msg.robot in self.deadlocks:
-            self.deadlocks[msg.robot] = msg.deadlock
+        """
+        Advance the robot's stage machine; publish the switch it causes.
+
+        A controller that still reports another stage ``switch_retry`` s after its last switch
+        (the change was lost, or the controller restarted) is sent that switch again.
+        """
+        if msg.robot not in self.deadlocks:
+            return []
+        self.deadlocks[msg.robot] = msg.deadlock
+        if msg.stage != self.algorithm.stage(msg.robot):
+            return self._resend(msg.robot, now)
         if msg.qp_status == 'stopped' and msg.reason:
             return []
         switch = self.algorithm.report(msg.robot, msg.stage, msg.upsilon, msg.lie_norm, now)
@@ -211,7 +252,16 @@ class SupervisorLogic:
             return []
         self.switches.append(switch)
         change = ParameterChange(now, tuple(switch.parameters().items()))
+        self._sent[switch.robot] = (change, now)
         return [(parameter_topic(switch.robot), change)]
+
+    def _resend(self, robot: str, now: float) -> List[Publication]:
+        sent = self._sent.get(robot)
+        if sent is None or now - sent[1] < self.params['switch_retry']:
+            return []
+        change = ParameterChange(now, sent[0].values)
+        self._sent[robot] = (change, now)
+        return [(parameter_topic(robot), change)]
 
     def timer_callback(self, now: float) -> List[Publication]:
         """Publish every robot's stage."""

@@ -20,13 +20,40 @@ Standard messages only: ament_python packages cannot generate interfaces, and
 written with ``repr``, which round-trips exactly.
 """
 
+from dataclasses import dataclass
 from typing import Dict, List, Sequence, Tuple
 
 from wpfcbf_ros.nodes.messages import ControllerStatus, FleetEvents, FleetStatus
 
-__all__ = ['events_to_pairs', 'fleet_status_to_pairs', 'status_from_pairs', 'status_to_pairs']
+__all__ = [
+    'ERROR',
+    'OK',
+    'WARN',
+    'Diagnostic',
+    'events_diagnostic',
+    'events_to_pairs',
+    'fleet_status_diagnostic',
+    'fleet_status_to_pairs',
+    'status_diagnostic',
+    'status_from_pairs',
+    'status_to_pairs',
+]
 
 Pairs = List[Tuple[str, str]]
+#: diagnostic_msgs/DiagnosticStatus levels.
+OK, WARN, ERROR = 0, 1, 2
+
+
+@dataclass(frozen=True)
+class Diagnostic:
+    """The fields of a DiagnosticStatus, whichever transport carries it."""
+
+    name: str
+    message: str
+    level: int
+    pairs: Pairs
+
+
 _FLOATS = ('upsilon', 'lie_norm', 'slack', 'solve_time', 'phi_term')
 
 
@@ -66,7 +93,70 @@ def events_to_pairs(events: FleetEvents) -> Pairs:
             ('min_pair_distance', repr(float(events.min_pair_distance)))]
 
 
+def events_from_pairs(pairs: Sequence[Tuple[str, str]], stamp: float) -> FleetEvents:
+    """
+    Read the simulator's rule violations back from their pairs.
+
+    Raises
+    ------
+    ValueError
+        A key is missing or a value does not parse; the message names it.
+
+    """
+    values: Dict[str, str] = dict(pairs)
+    try:
+        collisions = tuple(tuple(pair.split('-', 1)) for pair in values['collisions'].split())
+        if any(len(pair) != 2 for pair in collisions):
+            raise ValueError(f'collisions {values["collisions"]!r}: expected a-b pairs')
+        return FleetEvents(stamp, collisions, tuple(values['wall_violations'].split()),
+                           tuple(values['timed_out'].split()),
+                           float(values['min_pair_distance']))
+    except KeyError as exc:
+        raise ValueError(f'fleet events without key {exc.args[0]!r}') from exc
+
+
 def fleet_status_to_pairs(status: FleetStatus) -> Pairs:
     """Return every robot's stage, and whether all converged, as (key, value) strings."""
     return [*status.stages, ('all_converged', str(status.all_converged).lower()),
             ('stalled', ' '.join(status.stalled))]
+
+
+def fleet_status_from_pairs(pairs: Sequence[Tuple[str, str]], stamp: float) -> FleetStatus:
+    """
+    Read the supervisor's fleet status back from its pairs.
+
+    Raises
+    ------
+    ValueError
+        ``all_converged`` is missing or not ``true``/``false``.
+
+    """
+    values: Dict[str, str] = dict(pairs)
+    flag = values.get('all_converged')
+    if flag not in ('true', 'false'):
+        raise ValueError(f'fleet status: expected all_converged true or false, got {flag!r}')
+    stages = tuple((k, v) for k, v in pairs if k not in ('all_converged', 'stalled'))
+    return FleetStatus(stamp, stages, flag == 'true', tuple(values.get('stalled', '').split()))
+
+
+def status_diagnostic(status: ControllerStatus) -> Diagnostic:
+    """Return a controller status as a diagnostic: OK when optimal, ERROR when stopped."""
+    level = OK if status.qp_status == 'optimal' else ERROR if status.qp_status == 'stopped' \
+        else WARN
+    return Diagnostic(f'wpfcbf/{status.robot}', status.qp_status, level, status_to_pairs(status))
+
+
+def events_diagnostic(events: FleetEvents) -> Diagnostic:
+    """Return the simulator's rule violations: ERROR for a collision or a wall, else WARN."""
+    bad = bool(events.collisions or events.wall_violations)
+    text = (f'collisions: {list(events.collisions)}, wall violations: '
+            f'{list(events.wall_violations)}, timed out: {list(events.timed_out)}')
+    return Diagnostic('wpfcbf/unicycle_sim', text, ERROR if bad else WARN,
+                      events_to_pairs(events))
+
+
+def fleet_status_diagnostic(status: FleetStatus) -> Diagnostic:
+    """Return the supervisor's fleet status: OK once every robot converged."""
+    if status.all_converged:
+        return Diagnostic('wpfcbf/supervisor', 'all converged', OK, fleet_status_to_pairs(status))
+    return Diagnostic('wpfcbf/supervisor', 'converging', WARN, fleet_status_to_pairs(status))

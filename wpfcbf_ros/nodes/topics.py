@@ -48,7 +48,9 @@ def parameter_topic(robot: str) -> str:
     """
     Return the topic on which ``robot``'s controller takes parameter changes.
 
-    In-process and over raw DDS, stage switches travel on this topic; under ROS 2 the supervisor
-    uses the controller's parameter services instead.
+    In-process and over raw DDS, stage switches travel on this topic (rcl_interfaces/msg/
+    ParameterEvent on the wire); under ROS 2 the supervisor uses the controller's parameter
+    services, and the rclpy controller takes this topic too. It is not named ``set_parameters``,
+    which is the parameter service's name.
     """
-    return f'/{robot}/controller/set_parameters'
+    return f'/{robot}/controller/parameter_requests'

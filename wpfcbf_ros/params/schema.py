@@ -212,6 +212,8 @@ SUPERVISOR = _table(
               exclusive_minimum=True),
     ParamSpec('deadlock.delta', 'double', 1e-3, 'singular-set threshold on |L_g Upsilon|',
               minimum=0.0, exclusive_minimum=True),
+    ParamSpec('switch_retry', 'double', 1.0, 'resend a stage switch to a controller still '
+              'reporting another stage after this long (s)', minimum=0.0, exclusive_minimum=True),
     ParamSpec('shutdown_on_converged', 'bool', False, 'exit once every robot has converged'),
     *BARRIER.values(),
 )

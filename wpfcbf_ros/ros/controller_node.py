@@ -20,19 +20,20 @@ the QP at ``rate_hz`` and publishes ``cmd_vel`` (Twist, or TwistStamped when ``c
 and ``fcbf_status`` (diagnostic_msgs/DiagnosticStatus). Stale own odometry gives a zero command.
 """
 
-import math
 from typing import Any, Dict, List
 
 from diagnostic_msgs.msg import DiagnosticStatus
 from geometry_msgs.msg import Twist, TwistStamped
 from nav_msgs.msg import Odometry
+from rcl_interfaces.msg import ParameterEvent
+from rclpy.exceptions import ParameterException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import qos_profile_sensor_data
 
 from wpfcbf_ros.nodes.logic import ControllerLogic, SetResult
 from wpfcbf_ros.nodes.messages import ControllerStatus, Velocity
-from wpfcbf_ros.nodes.status_codec import status_to_pairs
+from wpfcbf_ros.nodes.status_codec import status_diagnostic
 from wpfcbf_ros.nodes.topics import odom_topic
 from wpfcbf_ros.params.schema import CONTROLLER
 from wpfcbf_ros.ros.conversions import diagnostic, odometry_from_msg, twist_msg
@@ -63,6 +64,8 @@ class ControllerNode(Node):
             self.create_subscription(Odometry, odom_topic(name), self._neighbour(handlers[
                 odom_topic(name)]), qos_profile_sensor_data)
             for name in params['neighbours']]
+        self.request_subscription = self.create_subscription(
+            ParameterEvent, '~/parameter_requests', self.parameter_request_callback, 10)
         self.timer = self.create_timer(1.0 / params['rate_hz'], self.timer_callback)
         self.get_logger().info(
             f'FCBF controller for {robot}: {len(params["neighbours"])} neighbours, '
@@ -96,13 +99,31 @@ class ControllerNode(Node):
             self.get_logger().info(f'stage {p["stage"]}: mu1 = {p["barrier.mu1"]:g}, '
                                    f'mu2 = {p["barrier.mu2"]:g}')
 
+    def parameter_request_callback(self, msg: ParameterEvent) -> None:
+        """
+        Set parameters sent on ``~/parameter_requests`` (what a supervisor over raw DDS sends).
+
+        They go through ``set_parameters``, so the node's parameters, their validation and the
+        parameter events are those of a service call.
+        """
+        try:
+            params = [Parameter.from_parameter_msg(p)
+                      for p in (*msg.new_parameters, *msg.changed_parameters)]
+            results = self.set_parameters(params)
+        except (ParameterException, ValueError) as exc:
+            self.get_logger().warning(f'rejected parameter request: {exc}')
+            return
+        for param, result in zip(params, results, strict=True):
+            if not result.successful:
+                self.get_logger().warning(f'rejected {param.name}: {result.reason}')
+
     def odom_callback(self, msg: Odometry) -> None:
         """Store this robot's odometry."""
-        self.logic.odom_callback(odometry_from_msg(msg, self.now()), self.now())
+        self.logic.odom_callback(odometry_from_msg(msg), self.now())
 
     def _neighbour(self, handler):
         def callback(msg: Odometry) -> None:
-            handler(odometry_from_msg(msg, self.now()), self.now())
+            handler(odometry_from_msg(msg), self.now())
         return callback
 
     def timer_callback(self) -> None:
@@ -110,18 +131,10 @@ class ControllerNode(Node):
         stamp = self.get_clock().now().to_msg()
         for _, message in self.logic.timer_callback(self.now()):
             if isinstance(message, Velocity):
-                v, w = message.v, message.omega
-                if not (math.isfinite(v) and math.isfinite(w)):
-                    v, w = 0.0, 0.0
-                self.cmd_publisher.publish(twist_msg(Velocity(message.stamp, v, w),
-                                                     self.stamped, stamp, self.logic.robot))
+                self.cmd_publisher.publish(twist_msg(message, self.stamped, stamp,
+                                                     self.logic.robot))
             elif isinstance(message, ControllerStatus):
-                level = DiagnosticStatus.OK if message.qp_status == 'optimal' else \
-                    DiagnosticStatus.ERROR if message.qp_status == 'stopped' else \
-                    DiagnosticStatus.WARN
-                self.status_publisher.publish(diagnostic(
-                    f'wpfcbf/{message.robot}', message.qp_status, level,
-                    status_to_pairs(message)))
+                self.status_publisher.publish(diagnostic(status_diagnostic(message)))
 
 
 def main(args=None) -> None:

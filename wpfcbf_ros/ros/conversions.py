@@ -14,40 +14,25 @@
 
 """Conversions between ROS 2 messages and the node logic's messages (SPEC §8)."""
 
-from typing import Sequence, Tuple
-
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
 from geometry_msgs.msg import TransformStamped, Twist, TwistStamped
 from nav_msgs.msg import Odometry as OdometryMsg
 
-from wpfcbf_ros.core.angles import quaternion_from_yaw, yaw_from_quaternion
+from wpfcbf_ros.core.angles import quaternion_from_yaw
 from wpfcbf_ros.nodes.messages import Odometry, Velocity
+from wpfcbf_ros.nodes.status_codec import Diagnostic
+from wpfcbf_ros.nodes.wire import (base_frame, fill_odometry, fill_twist, ODOM_FRAME,
+                                   read_odometry, read_velocity)
 
 __all__ = ['diagnostic', 'odometry_from_msg', 'odometry_msg', 'transform_msg', 'twist_msg',
            'velocity_from_msg']
 
-ODOM_FRAME = 'odom'
-
-
-def base_frame(robot: str) -> str:
-    """Return the body frame of ``robot`` (REP 105 with a robot prefix)."""
-    return f'{robot}/base_link'
-
 
 def odometry_msg(odom: Odometry, robot: str, stamp: Time) -> OdometryMsg:
     """Return nav_msgs/Odometry in frame ``odom``, child ``<robot>/base_link``."""
-    msg = OdometryMsg()
+    msg = fill_odometry(OdometryMsg(), odom, robot)
     msg.header.stamp = stamp
-    msg.header.frame_id = ODOM_FRAME
-    msg.child_frame_id = base_frame(robot)
-    msg.pose.pose.position.x = odom.x
-    msg.pose.pose.position.y = odom.y
-    q = quaternion_from_yaw(odom.phi)
-    msg.pose.pose.orientation.x, msg.pose.pose.orientation.y = q[0], q[1]
-    msg.pose.pose.orientation.z, msg.pose.pose.orientation.w = q[2], q[3]
-    msg.twist.twist.linear.x = odom.v
-    msg.twist.twist.angular.z = odom.omega
     return msg
 
 
@@ -59,46 +44,37 @@ def transform_msg(odom: Odometry, robot: str, stamp: Time) -> TransformStamped:
     t.child_frame_id = base_frame(robot)
     t.transform.translation.x = odom.x
     t.transform.translation.y = odom.y
-    q = quaternion_from_yaw(odom.phi)
-    t.transform.rotation.x, t.transform.rotation.y = q[0], q[1]
-    t.transform.rotation.z, t.transform.rotation.w = q[2], q[3]
+    q = t.transform.rotation
+    q.x, q.y, q.z, q.w = quaternion_from_yaw(odom.phi)
     return t
 
 
-def odometry_from_msg(msg: OdometryMsg, now: float) -> Odometry:
-    """Planar pose and velocity of nav_msgs/Odometry; yaw from the quaternion (SPEC §8)."""
-    q = msg.pose.pose.orientation
-    return Odometry(now, msg.pose.pose.position.x, msg.pose.pose.position.y,
-                    yaw_from_quaternion(q.x, q.y, q.z, q.w), msg.twist.twist.linear.x,
-                    msg.twist.twist.angular.z)
+def odometry_from_msg(msg: OdometryMsg) -> Odometry:
+    """Planar pose and velocity of nav_msgs/Odometry, stamped by its header (SPEC §8)."""
+    return read_odometry(msg)
 
 
 def twist_msg(cmd: Velocity, stamped: bool, stamp: Time, robot: str):
     """Return geometry_msgs/Twist, or TwistStamped (frame ``<robot>/base_link``)."""
-    twist = Twist()
-    twist.linear.x = cmd.v
-    twist.angular.z = cmd.omega
     if not stamped:
-        return twist
+        return fill_twist(Twist(), cmd)
     msg = TwistStamped()
     msg.header.stamp = stamp
     msg.header.frame_id = base_frame(robot)
-    msg.twist = twist
+    fill_twist(msg.twist, cmd)
     return msg
 
 
 def velocity_from_msg(msg, now: float) -> Velocity:
     """Read Twist or TwistStamped."""
-    twist = msg.twist if isinstance(msg, TwistStamped) else msg
-    return Velocity(now, twist.linear.x, twist.angular.z)
+    return read_velocity(msg, now)
 
 
-def diagnostic(name: str, message: str, level: bytes,
-               pairs: Sequence[Tuple[str, str]]) -> DiagnosticStatus:
+def diagnostic(d: Diagnostic) -> DiagnosticStatus:
     """Return a diagnostic_msgs/DiagnosticStatus with key/value pairs."""
     msg = DiagnosticStatus()
-    msg.level = level
-    msg.name = name
-    msg.message = message
-    msg.values = [KeyValue(key=k, value=v) for k, v in pairs]
+    msg.level = bytes([d.level])
+    msg.name = d.name
+    msg.message = d.message
+    msg.values = [KeyValue(key=k, value=v) for k, v in d.pairs]
     return msg

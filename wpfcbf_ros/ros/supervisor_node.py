@@ -32,7 +32,7 @@ from rclpy.task import Future
 from wpfcbf_ros.fleet.config import controller_fqn
 from wpfcbf_ros.nodes.logic import SupervisorLogic
 from wpfcbf_ros.nodes.messages import FleetStatus, ParameterChange
-from wpfcbf_ros.nodes.status_codec import fleet_status_to_pairs, status_from_pairs
+from wpfcbf_ros.nodes.status_codec import fleet_status_diagnostic, status_from_pairs
 from wpfcbf_ros.nodes.topics import FLEET_STATUS_TOPIC, status_topic
 from wpfcbf_ros.params.schema import SUPERVISOR
 from wpfcbf_ros.ros.conversions import diagnostic
@@ -112,10 +112,7 @@ class SupervisorNode(Node):
         self.send_pending()
         for _, status in self.logic.timer_callback(self.now()):
             if isinstance(status, FleetStatus):
-                level = DiagnosticStatus.OK if status.all_converged else DiagnosticStatus.WARN
-                text = 'all converged' if status.all_converged else 'converging'
-                self.status_publisher.publish(diagnostic('wpfcbf/supervisor', text, level,
-                                                         fleet_status_to_pairs(status)))
+                self.status_publisher.publish(diagnostic(fleet_status_diagnostic(status)))
         if self.logic.done and not self.pending and self.logic.params['shutdown_on_converged']:
             if not self.finished:
                 self.get_logger().info('every robot converged: shutting down')

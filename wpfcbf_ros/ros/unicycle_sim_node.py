@@ -31,7 +31,7 @@ from tf2_ros import TransformBroadcaster
 
 from wpfcbf_ros.nodes.logic import SimulatorLogic
 from wpfcbf_ros.nodes.messages import FleetEvents, Odometry
-from wpfcbf_ros.nodes.status_codec import events_to_pairs
+from wpfcbf_ros.nodes.status_codec import ERROR, events_diagnostic
 from wpfcbf_ros.nodes.topics import cmd_vel_topic, EVENTS_TOPIC, odom_topic
 from wpfcbf_ros.params.schema import SIMULATOR
 from wpfcbf_ros.ros.conversions import (diagnostic, odometry_msg, transform_msg,
@@ -91,16 +91,12 @@ class UnicycleSimNode(Node):
 
     def report(self, events: FleetEvents) -> None:
         """Log and publish collisions, wall violations and command timeouts."""
-        bad = bool(events.collisions or events.wall_violations)
-        text = (f'collisions: {list(events.collisions)}, wall violations: '
-                f'{list(events.wall_violations)}, timed out: {list(events.timed_out)}')
-        if bad:
-            self.get_logger().error(text)
+        d = events_diagnostic(events)
+        if d.level == ERROR:
+            self.get_logger().error(d.message)
         else:
-            self.get_logger().warning(text, throttle_duration_sec=1.0)
-        level = DiagnosticStatus.ERROR if bad else DiagnosticStatus.WARN
-        self.events_publisher.publish(diagnostic('wpfcbf/unicycle_sim', text, level,
-                                                 events_to_pairs(events)))
+            self.get_logger().warning(d.message, throttle_duration_sec=1.0)
+        self.events_publisher.publish(diagnostic(d))
 
 
 def main(args=None) -> None:

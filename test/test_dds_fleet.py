@@ -1,0 +1,114 @@
+# Copyright 2026 The wpfcbf_ros authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The fleet as separate processes over Cyclone DDS (loopback only), and its faults.
+
+Each run is bounded (``--duration`` of simulated time, a wall-clock limit in the launcher, SIGKILL
+after a grace period) and checked to leave no node process behind.
+"""
+
+import os
+from pathlib import Path
+import signal
+
+import pytest
+
+from case_study_claims import assert_case_study_claims
+from dds_support import require
+
+require('cyclonedds')
+launcher = require('wpfcbf_ros.dds.fleet_launcher')
+
+from wpfcbf_ros.cli.main import main as wpfcbf  # noqa: E402
+from wpfcbf_ros.fleet.config import default_params_file, load_fleet_config  # noqa: E402
+
+CONFIG = load_fleet_config()
+CMD_TIMEOUT = CONFIG.simulator['cmd_timeout']
+COLLISION = CONFIG.simulator['collision.distance']
+
+
+@pytest.fixture(scope='module', autouse=True)
+def private_domain():
+    """Run this module's fleets in a domain of their own."""
+    old = os.environ.get('ROS_DOMAIN_ID')
+    os.environ['ROS_DOMAIN_ID'] = str(100 + os.getpid() % 90)
+    yield
+    if old is None:
+        del os.environ['ROS_DOMAIN_ID']
+    else:
+        os.environ['ROS_DOMAIN_ID'] = old
+
+
+def assert_all_gone(pids):
+    """Every node process ever started has exited and been reaped."""
+    for ids in pids.values():
+        for pid in ids:
+            with pytest.raises(ProcessLookupError):
+                os.kill(pid, 0)
+
+
+def test_case_study_over_dds_meets_the_same_claims(tmp_path):
+    out = tmp_path / 'fleet'
+    code = wpfcbf(['fleet', '--transport', 'dds', '--loopback', '--out', str(out),
+                   '--duration', '60'])
+    assert code == 0, (out / 'logs' / 'unicycle_sim.log').read_text()
+    metrics = assert_case_study_claims(out)
+    assert 15.0 <= metrics['fleet']['max_converge_time'] <= 30.0     # the paper: about 20 s
+    logs = sorted(p.name for p in (out / 'logs').iterdir())
+    assert logs == sorted(['supervisor.log', 'unicycle_sim.log'] +
+                          [f'robot_{i}.log' for i in range(1, 7)])
+    for log in (out / 'logs').iterdir():
+        assert 'stopped after' in log.read_text(), log.name
+
+
+def _run(tmp_path: Path, **kwargs):
+    return launcher.run_fleet_dds(default_params_file(), tmp_path / 'logs', 60.0, loopback=True,
+                                  **kwargs)
+
+
+def test_a_killed_controller_stops_its_robot_and_a_restarted_one_rejoins(tmp_path):
+    kill_at, restart_at = 4.0, 8.0
+    run = _run(tmp_path, schedule=[
+        launcher.ScheduledAction(kill_at, lambda p: p.kill('robot_3', signal.SIGKILL)),
+        launcher.ScheduledAction(restart_at, lambda p: p.start('robot_3'))])
+    track = run.observer.tracks['robot_3']
+    # The simulator stops robot_3 once its last command is older than cmd_timeout ...
+    stopped = [(t, x, y, v) for t, x, y, v in track
+               if kill_at + CMD_TIMEOUT + 0.2 < t < restart_at]
+    assert len(stopped) > 60 and all(v == 0.0 for *_, v in stopped)
+    assert len({(x, y) for _, x, y, _ in stopped}) == 1
+    assert run.observer.timeouts > 0
+    # ... the others keep their distance, and the restarted controller brings it in.
+    fleet_m = run.outcome
+    assert run.observer.collisions == 0 and fleet_m.min_pair_distance >= COLLISION
+    assert all(r.converged for r in fleet_m.robots)
+    assert len(run.pids['robot_3']) == 2
+    assert run.exit_codes['robot_3'] == 0 and run.exit_codes['unicycle_sim'] == 0
+    assert_all_gone(run.pids)
+
+
+def test_dropped_and_delayed_odometry_stop_the_robot_safely(tmp_path):
+    drop = ('/robot_2/odom', 3.0, 6.0)
+    faults = {'unicycle_sim': [f'drop:{drop[0]}:{drop[1]}:{drop[2]}',
+                               'delay:/robot_5/odom:3.0:12.0:0.25']}
+    run = _run(tmp_path, faults=faults)
+    rows = [r for r in run.observer.rows if r[1] == 'robot_2']
+    stopped = [r for r in rows if r[9] == 'stopped']
+    # robot_2's controller sees its odometry go stale and commands zero until it is back.
+    assert len(stopped) > 30 and all(r[5] == 0.0 and r[6] == 0.0 for r in stopped)
+    assert run.observer.collisions == 0 and run.observer.wall_violations == 0
+    assert run.outcome.min_pair_distance >= COLLISION
+    assert all(r.converged for r in run.outcome.robots)
+    assert_all_gone(run.pids)

@@ -1,0 +1,157 @@
+# Copyright 2026 The wpfcbf_ros authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The DDS runtime on loopback.
+
+Publications reach another participant, timers keep their grid, injected faults drop and delay,
+and bad fault rules and domains are refused by name.
+"""
+
+import os
+import sys
+import time
+
+import pytest
+
+from dds_support import require
+
+require('cyclonedds')
+faults = require('wpfcbf_ros.dds.faults')
+participant = require('wpfcbf_ros.dds.participant')
+runtime = require('wpfcbf_ros.dds.runtime')
+
+from wpfcbf_ros.cli.main import main as wpfcbf  # noqa: E402
+from wpfcbf_ros.nodes.messages import Velocity  # noqa: E402
+
+
+class Talker:
+    """Publishes a command on ``/t/cmd_vel`` every 20 ms: v counts, omega is the send time."""
+
+    def __init__(self):
+        self.ticks = []
+
+    def subscriptions(self):
+        return {}
+
+    def publications(self):
+        return ['/t/cmd_vel']
+
+    def timers(self):
+        return [(0.02, self.tick)]
+
+    def tick(self, now):
+        self.ticks.append(now)
+        return [('/t/cmd_vel', Velocity(now, float(len(self.ticks)), now))]
+
+
+class Listener:
+    """Keeps what arrives on ``/t/cmd_vel`` and when."""
+
+    def __init__(self):
+        self.heard = []
+
+    def subscriptions(self):
+        return {'/t/cmd_vel': self.callback}
+
+    def timers(self):
+        return []
+
+    def callback(self, msg, now):
+        self.heard.append((now, msg))
+        return []
+
+
+@pytest.fixture
+def domain(monkeypatch):
+    monkeypatch.setenv('ROS_DOMAIN_ID', str(200 + os.getpid() % 30))
+
+
+def spin_both(a, b, seconds):
+    end = time.monotonic() + seconds
+    while time.monotonic() < end:
+        a.spin_once(0.005)
+        b.spin_once(0.005)
+
+
+def test_publications_arrive_and_timers_keep_their_period(domain):
+    talker, listener = Talker(), Listener()
+    a = runtime.DdsNode(talker, participant.open_participant(loopback=True))
+    b = runtime.DdsNode(listener, participant.open_participant(loopback=True))
+    spin_both(a, b, 1.5)
+    assert 60 <= len(talker.ticks) <= 76
+    mean_step = (talker.ticks[-1] - talker.ticks[0]) / (len(talker.ticks) - 1)
+    assert abs(mean_step - 0.02) < 0.002
+    assert len(listener.heard) >= len(talker.ticks) - 15        # discovery takes a moment
+    values = [msg.v for _, msg in listener.heard]
+    assert values == sorted(values)                             # in order, none twice
+    a.close()
+    b.close()
+
+
+def test_injected_faults_drop_and_delay(domain):
+    talker, listener = Talker(), Listener()
+    plan = faults.FaultPlan.parse(['drop:/t/cmd_vel:0.6:0.9', 'delay:/t/cmd_vel:1.0:1.4:0.25'])
+    a = runtime.DdsNode(talker, participant.open_participant(loopback=True), faults=plan)
+    b = runtime.DdsNode(listener, participant.open_participant(loopback=True))
+    spin_both(a, b, 2.0)
+    # Both clocks start within milliseconds of each other: lags are compared with margins.
+    sent = [msg.omega for _, msg in listener.heard]
+    assert [t for t in talker.ticks if 0.6 <= t < 0.9]
+    assert not any(0.6 <= t < 0.9 for t in sent)
+    lags = [now - msg.omega for now, msg in listener.heard if 1.0 <= msg.omega < 1.4]
+    assert len(lags) >= 15 and min(lags) >= 0.23
+    on_time = [now - msg.omega for now, msg in listener.heard if 0.2 <= msg.omega < 0.6]
+    assert len(on_time) >= 15 and max(on_time) < 0.1
+
+
+@pytest.mark.parametrize('rule, match', [
+    ('lose:/a:1:2', 'expected drop'), ('drop:/a:1', 'takes 3 fields'),
+    ('drop:a:1:2', 'absolute'), ('drop:/a:x:2', 'numbers'), ('delay:/a:2:1:0.1', 'START < END'),
+    ('delay:/a:1:2:0', 'SECONDS > 0'),
+])
+def test_bad_fault_rules_are_refused_by_name(rule, match):
+    with pytest.raises(ValueError, match=match):
+        faults.parse_fault(rule)
+
+
+@pytest.mark.parametrize('value, expected', [(None, 0), ('', 0), ('7', 7), (' 232 ', 232)])
+def test_domain_from_ros_domain_id(value, expected):
+    env = {} if value is None else {'ROS_DOMAIN_ID': value}
+    assert participant.domain_id(env) == expected
+
+
+@pytest.mark.parametrize('value', ['x', '-1', '233'])
+def test_bad_ros_domain_id_is_refused(value):
+    with pytest.raises(ValueError, match='ROS_DOMAIN_ID'):
+        participant.domain_id({'ROS_DOMAIN_ID': value})
+
+
+def test_node_command_names_what_is_wrong(capsys):
+    with pytest.raises(SystemExit, match='--name'):
+        wpfcbf(['node', 'controller', '--loopback'])
+    assert wpfcbf(['node', 'controller', '--name', 'robot_9', '--loopback']) == 2
+    assert 'robot_9' in capsys.readouterr().err
+    with pytest.raises(SystemExit) as stop:
+        wpfcbf(['node', 'unicycle_sim', '--inject', 'drop:/a:2:1'])
+    assert stop.value.code == 2 and 'START < END' in capsys.readouterr().err
+
+
+def test_without_cyclonedds_the_commands_say_how_to_install_it(monkeypatch, capsys):
+    for name in list(sys.modules):
+        if name == 'cyclonedds' or name.startswith(('cyclonedds.', 'wpfcbf_ros.dds')):
+            monkeypatch.delitem(sys.modules, name)
+    monkeypatch.setitem(sys.modules, 'cyclonedds', None)
+    assert wpfcbf(['fleet', '--out', 'unused', '--loopback']) == 2
+    assert "pip install 'wpfcbf_ros[dds]'" in capsys.readouterr().err

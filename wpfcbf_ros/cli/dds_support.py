@@ -1,0 +1,44 @@
+# Copyright 2026 The wpfcbf_ros authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""Import the Cyclone DDS transport for a subcommand, with a clear message when it is missing."""
+
+import importlib
+from types import ModuleType
+
+__all__ = ['MissingDependencyError', 'import_dds']
+
+
+class MissingDependencyError(RuntimeError):
+    """An optional dependency a subcommand needs is not installed."""
+
+
+def import_dds(module: str) -> ModuleType:
+    """
+    Return ``wpfcbf_ros.dds.<module>``.
+
+    Raises
+    ------
+    MissingDependencyError
+        ``cyclonedds`` is not installed; the message says how to install it.
+
+    """
+    try:
+        return importlib.import_module(f'wpfcbf_ros.dds.{module}')
+    except ModuleNotFoundError as exc:
+        if exc.name != 'cyclonedds' and not (exc.name or '').startswith('cyclonedds.'):
+            raise
+        raise MissingDependencyError(
+            "the DDS transport needs cyclonedds: python3 -m pip install 'wpfcbf_ros[dds]' "
+            '(or pip install cyclonedds)') from None

@@ -1,0 +1,89 @@
+# Copyright 2026 The wpfcbf_ros authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""``wpfcbf fleet``: a whole fleet, each node its own process over DDS (or all in one)."""
+
+import argparse
+from pathlib import Path
+import sys
+from typing import Dict, List, Tuple
+
+from wpfcbf_ros.cli.case_study import write_outputs
+from wpfcbf_ros.cli.dds_support import import_dds
+from wpfcbf_ros.dds.faults import parse_fault
+from wpfcbf_ros.fleet.config import default_params_file, load_fleet_config
+from wpfcbf_ros.fleet.metrics import run_outcome
+from wpfcbf_ros.fleet.run import run_fleet
+
+__all__ = ['add_arguments', 'main']
+
+
+def _node_fault(text: str) -> Tuple[str, str]:
+    key, sep, rule = text.partition('=')
+    if not sep or not key:
+        raise argparse.ArgumentTypeError(f'{text!r}: expected NODE=RULE, as '
+                                         f'unicycle_sim=drop:/robot_2/odom:3:6')
+    try:
+        parse_fault(rule)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+    return key, rule
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Add the subcommand's options."""
+    parser.add_argument('--transport', choices=('dds', 'inprocess'), default='dds',
+                        help='dds: one process per node over Cyclone DDS (default); '
+                             'inprocess: every node in this process, on simulated time')
+    parser.add_argument('--params', type=Path, default=None,
+                        help='ROS 2 parameter file (default: config/case_study.yaml)')
+    parser.add_argument('--out', type=Path, default=Path('out/fleet'),
+                        help='output folder (default: out/fleet); node logs in OUT/logs')
+    parser.add_argument('--duration', type=float, default=60.0,
+                        help='simulated seconds at most (default: 60)')
+    parser.add_argument('--loopback', action='store_true',
+                        help='keep DDS discovery and data on 127.0.0.1')
+    parser.add_argument('--inject', action='append', default=[], metavar='NODE=RULE',
+                        type=_node_fault,
+                        help='fault on what NODE (unicycle_sim, supervisor or a robot) '
+                             'publishes, as in wpfcbf node --inject; repeatable')
+    parser.add_argument('--no-plot', action='store_true', help='skip the figure')
+
+
+def _progress(t: float, converged: int, robots: int) -> None:
+    sys.stderr.write(f'\r  t = {t:5.1f} s   converged {converged}/{robots}')
+    sys.stderr.flush()
+
+
+def main(args: argparse.Namespace) -> int:
+    """Run the fleet; write metrics.json, trajectories.csv and the figure to ``--out``."""
+    params = args.params or default_params_file()
+    if args.transport == 'inprocess':
+        config = load_fleet_config(params)
+        outcome = run_outcome(run_fleet(config, args.duration, progress=_progress))
+    else:
+        launcher = import_dds('fleet_launcher')
+        faults: Dict[str, List[str]] = {}
+        for key, rule in args.inject:
+            faults.setdefault(key, []).append(rule)
+        print(f'fleet over DDS: parameters from {params}, node logs in {args.out / "logs"}')
+        try:
+            outcome = launcher.run_fleet_dds(params, args.out / 'logs', args.duration,
+                                             loopback=args.loopback, faults=faults,
+                                             progress=_progress).outcome
+        except launcher.LaunchError as exc:
+            print(f'\nwpfcbf fleet: error: {exc}', file=sys.stderr)
+            return 1
+    sys.stderr.write('\n')
+    return write_outputs(outcome, args)

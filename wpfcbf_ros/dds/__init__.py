@@ -1,0 +1,21 @@
+# Copyright 2026 The wpfcbf_ros authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The node logic over Cyclone DDS, wire-compatible with ROS 2 Jazzy (``pip install .[dds]``).
+
+``ros_types`` mirrors the Jazzy messages, ``channels`` maps each topic to its type, QoS and codec,
+``runtime`` runs one node logic on a participant, ``node_process`` is ``wpfcbf node``,
+``fleet_launcher`` and ``observer`` are ``wpfcbf fleet --transport dds``.
+"""

@@ -1,0 +1,189 @@
+# Copyright 2026 The wpfcbf_ros authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Run one node logic over DDS: its subscriptions as readers, its publications as writers, its timers.
+
+A :class:`DdsNode` is what an rclpy node is to the ROS shells, with nothing but a participant:
+samples are taken as they arrive and handed to the logic with the node's clock (seconds since
+the node started, monotonic), timers fire on that clock at multiples of their period (a late
+tick fires once, and the next stays on the grid), and what a handler returns is written at once
+or, under an injected delay, later.
+"""
+
+import heapq
+import itertools
+import math
+import sys
+import time
+from typing import Any, Callable, Dict, List, Optional, Tuple
+
+from cyclonedds.core import InstanceState, ReadCondition, SampleState, ViewState, WaitSet
+from cyclonedds.domain import DomainParticipant
+from cyclonedds.pub import DataWriter
+from cyclonedds.sub import DataReader
+from cyclonedds.topic import Topic
+from cyclonedds.util import duration
+
+from wpfcbf_ros.dds.channels import Channel, channel, dds_topic_name, reliable_qos
+from wpfcbf_ros.dds.faults import FaultPlan
+
+__all__ = ['DdsNode', 'stderr_logger']
+
+#: The longest a spin waits, so that a stop request is seen promptly (s).
+MAX_WAIT = 0.1
+#: Samples taken from one reader per wake-up.
+TAKE = 64
+
+
+def stderr_logger(name: str) -> Callable[[str], None]:
+    """Return a logger that writes ``[name] text`` lines to stderr."""
+    def log(text: str) -> None:
+        sys.stderr.write(f'[{name}] {text}\n')
+        sys.stderr.flush()
+    return log
+
+
+class DdsNode:
+    """
+    One node logic on a DDS participant.
+
+    Parameters
+    ----------
+    logic
+        A node logic: ``subscriptions()``, ``timers()`` and, if it publishes, ``publications()``.
+    participant
+        Where its readers and writers live.
+    cmd_vel_stamped
+        ``cmd_vel`` is geometry_msgs/TwistStamped rather than Twist.
+    faults
+        Drops and delays injected into its publications.
+    reader_qos
+        QoS of every reader instead of each topic's own (a recorder asks for every sample).
+    rate_scale
+        Timers fire this many times faster than their period says (the simulator's
+        ``real_time_factor``).
+
+    """
+
+    def __init__(self, logic: Any, participant: DomainParticipant, *,
+                 cmd_vel_stamped: bool = False, faults: Optional[FaultPlan] = None,
+                 reader_qos: Optional[Any] = None, rate_scale: float = 1.0,
+                 clock: Callable[[], float] = time.monotonic) -> None:
+        self.logic = logic
+        self.participant = participant
+        self.faults = faults or FaultPlan()
+        self._clock = clock
+        self._start = clock()
+        self._stop = False
+        self._topics: Dict[str, Topic] = {}
+        self._waitset = WaitSet(participant)
+        self._readers: List[Tuple[DataReader, ReadCondition, Channel, Callable]] = []
+        mask = SampleState.NotRead | ViewState.Any | InstanceState.Any
+        for topic, handler in logic.subscriptions().items():
+            ch = channel(topic, cmd_vel_stamped)
+            reader = DataReader(participant, self._topic(topic, ch), qos=reader_qos or
+                                ch.reader_qos)
+            condition = ReadCondition(reader, mask)
+            self._waitset.attach(condition)
+            self._readers.append((reader, condition, ch, handler))
+        self._writers: Dict[str, Tuple[DataWriter, Channel]] = {}
+        for topic in getattr(logic, 'publications', list)():
+            ch = channel(topic, cmd_vel_stamped)
+            self._writers[topic] = (DataWriter(participant, self._topic(topic, ch),
+                                               qos=reliable_qos()), ch)
+        self._timers = [[period / rate_scale, period / rate_scale, handler]
+                        for period, handler in logic.timers()]
+        self._held: List[Tuple[float, int, str, Any]] = []
+        self._order = itertools.count()
+
+    def _topic(self, topic: str, ch: Channel) -> Topic:
+        if topic not in self._topics:
+            self._topics[topic] = Topic(self.participant, dds_topic_name(topic), ch.dds_type)
+        return self._topics[topic]
+
+    def now(self) -> float:
+        """Return the node's clock: seconds since it started."""
+        return self._clock() - self._start
+
+    def publish(self, publications: List[Tuple[str, Any]]) -> None:
+        """
+        Write a handler's publications, subject to the injected faults.
+
+        Raises
+        ------
+        KeyError
+            The logic published on a topic missing from its ``publications()``.
+
+        """
+        now = self.now()
+        for topic, message in publications:
+            hold = self.faults.delay(topic, now)
+            if hold == 0.0:
+                self._write(topic, message)
+            elif math.isfinite(hold):
+                heapq.heappush(self._held, (now + hold, next(self._order), topic, message))
+
+    def _write(self, topic: str, message: Any) -> None:
+        if topic not in self._writers:
+            raise KeyError(f'{type(self.logic).__name__} published on {topic}, which is not in '
+                           f'its publications()')
+        writer, ch = self._writers[topic]
+        writer.write(ch.encode(message))
+
+    def request_stop(self) -> None:
+        """Make :meth:`spin` return (safe from a signal handler)."""
+        self._stop = True
+
+    def spin_once(self, timeout: float) -> None:
+        """Wait up to ``timeout`` s for data, then handle it, due timers and held messages."""
+        wait = min(timeout, MAX_WAIT, self._next_due() - self.now())
+        if wait > 0.0:
+            self._waitset.wait(duration(seconds=wait))
+        for reader, condition, ch, handler in self._readers:
+            for sample in reader.take(TAKE, condition=condition):
+                if not sample.sample_info.valid_data:
+                    continue
+                now = self.now()
+                self.publish(handler(ch.decode(sample, now), now))
+        now = self.now()
+        for timer in self._timers:
+            due, period, handler = timer
+            if due <= now:
+                self.publish(handler(now))
+                timer[0] = due + period * max(1.0, math.floor((now - due) / period) + 1.0)
+        while self._held and self._held[0][0] <= now:
+            _, _, topic, message = heapq.heappop(self._held)
+            self._write(topic, message)
+
+    def _next_due(self) -> float:
+        dues = [timer[0] for timer in self._timers]
+        if self._held:
+            dues.append(self._held[0][0])
+        return min(dues, default=math.inf)
+
+    def spin(self, until: Optional[float] = None,
+             stop: Callable[[], bool] = lambda: False) -> None:
+        """Run until :meth:`request_stop`, ``stop()``, or the node's clock reaches ``until``."""
+        end = math.inf if until is None else until
+        while not self._stop and not stop() and self.now() < end:
+            self.spin_once(end - self.now())
+
+    def close(self) -> None:
+        """Drop the readers, writers and topics (the participant stays)."""
+        for _, condition, _, _ in self._readers:
+            self._waitset.detach(condition)
+        self._readers.clear()
+        self._writers.clear()
+        self._topics.clear()

@@ -1,0 +1,92 @@
+# Copyright 2026 The wpfcbf_ros authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The node logic's messages in and out of ROS message objects, whichever library made them.
+
+The functions read and fill attributes named as in the ``.msg`` definitions, so the same code
+serves rclpy's generated classes (the ROS shells) and the Cyclone DDS mirrors (``wpfcbf_ros.dds``).
+Stamps are not set here: each transport writes its own clock's time.
+"""
+
+import math
+from typing import Any, Tuple
+
+from wpfcbf_ros.core.angles import quaternion_from_yaw, yaw_from_quaternion
+from wpfcbf_ros.nodes.messages import Odometry, Velocity
+
+__all__ = ['ODOM_FRAME', 'base_frame', 'fill_odometry', 'fill_twist', 'read_odometry',
+           'read_velocity', 'seconds_to_stamp', 'stamp_to_seconds']
+
+#: The world frame of odometry (REP 105).
+ODOM_FRAME = 'odom'
+
+
+def base_frame(robot: str) -> str:
+    """Return the body frame of ``robot`` (REP 105 with a robot prefix)."""
+    return f'{robot}/base_link'
+
+
+def seconds_to_stamp(seconds: float) -> Tuple[int, int]:
+    """Return builtin_interfaces/Time ``(sec, nanosec)`` of a time in seconds (>= 0)."""
+    total = round(seconds * 1e9)
+    return total // 1_000_000_000, total % 1_000_000_000
+
+
+def stamp_to_seconds(stamp: Any) -> float:
+    """Return the seconds of a builtin_interfaces/Time."""
+    return stamp.sec + 1e-9 * stamp.nanosec
+
+
+def fill_odometry(msg: Any, odom: Odometry, robot: str) -> Any:
+    """Fill a nav_msgs/Odometry (frame ``odom``, child ``<robot>/base_link``); return it."""
+    msg.header.frame_id = ODOM_FRAME
+    msg.child_frame_id = base_frame(robot)
+    msg.pose.pose.position.x = odom.x
+    msg.pose.pose.position.y = odom.y
+    q = msg.pose.pose.orientation
+    q.x, q.y, q.z, q.w = quaternion_from_yaw(odom.phi)
+    msg.twist.twist.linear.x = odom.v
+    msg.twist.twist.angular.z = odom.omega
+    return msg
+
+
+def read_odometry(msg: Any) -> Odometry:
+    """
+    Return the planar pose and velocity of a nav_msgs/Odometry, stamped by its header.
+
+    The yaw comes from the quaternion (SPEC §8); a non-finite field stays non-finite, for the
+    receiver to reject.
+    """
+    q = msg.pose.pose.orientation
+    p = msg.pose.pose.position
+    return Odometry(stamp_to_seconds(msg.header.stamp), p.x, p.y,
+                    yaw_from_quaternion(q.x, q.y, q.z, q.w), msg.twist.twist.linear.x,
+                    msg.twist.twist.angular.z)
+
+
+def fill_twist(twist: Any, cmd: Velocity) -> Any:
+    """Fill a geometry_msgs/Twist with a command; a non-finite command becomes zero."""
+    v, w = cmd.v, cmd.omega
+    if not (math.isfinite(v) and math.isfinite(w)):
+        v, w = 0.0, 0.0
+    twist.linear.x = v
+    twist.angular.z = w
+    return twist
+
+
+def read_velocity(msg: Any, now: float) -> Velocity:
+    """Return the command of a geometry_msgs/Twist or TwistStamped, received at ``now``."""
+    twist = msg.twist if hasattr(msg, 'header') else msg
+    return Velocity(now, twist.linear.x, twist.angular.z)
