@@ -55,6 +55,8 @@ class FleetObserver(Recorder):
             n: [] for n in config.robots}
         #: Robots whose controller has been heard from.
         self.heard: Set[str] = set()
+        #: Robots whose controller has computed a command from odometry.
+        self.started: Set[str] = set()
         self._index = {name: i for i, name in enumerate(config.robots)}
         self._poses = np.asarray(config.simulator['initial_poses'],
                                  dtype=float).reshape(-1, 3).copy()
@@ -102,12 +104,15 @@ class FleetObserver(Recorder):
         """
         Record the step at the simulated time of the pose it was computed from.
 
-        Statuses before the robot's first odometry (the simulator has not started) are skipped.
+        Statuses are skipped until the controller has computed a first command from odometry:
+        before that the fleet has not started for it.
         """
         self.heard.add(msg.robot)
         odom = self.odometry.get(msg.robot)
-        if odom is None:
-            return []
+        if msg.robot not in self.started:
+            if odom is None or msg.qp_status == 'stopped':
+                return []
+            self.started.add(msg.robot)
         return super().status_callback(replace(msg, stamp=odom.stamp), now)
 
     def fleet_status_callback(self, msg: FleetStatus, now: float) -> List:
