@@ -23,6 +23,7 @@ rclpy = pytest.importorskip(
     'rclpy', reason='rclpy (ROS 2 Jazzy) is not installed: source /opt/ros/jazzy/setup.bash '
                     'to run the node tests')
 
+from diagnostic_msgs.msg import DiagnosticStatus  # noqa: E402
 from geometry_msgs.msg import Twist  # noqa: E402
 from nav_msgs.msg import Odometry  # noqa: E402
 from rcl_interfaces.msg import ParameterEvent  # noqa: E402
@@ -30,8 +31,12 @@ from rclpy.executors import SingleThreadedExecutor  # noqa: E402
 from rclpy.parameter import Parameter  # noqa: E402
 from rclpy.parameter_client import AsyncParameterClient  # noqa: E402
 
+from wpfcbf_ros.nodes.messages import ControllerStatus  # noqa: E402
+from wpfcbf_ros.nodes.status_codec import status_diagnostic  # noqa: E402
 from wpfcbf_ros.params.schema import CONTROLLER  # noqa: E402
+from wpfcbf_ros.ros.conversions import diagnostic  # noqa: E402
 from wpfcbf_ros.ros.controller_node import ControllerNode  # noqa: E402
+from wpfcbf_ros.ros.supervisor_node import SupervisorNode  # noqa: E402
 from wpfcbf_ros.ros.unicycle_sim_node import UnicycleSimNode  # noqa: E402
 
 
@@ -145,3 +150,22 @@ def test_simulator_publishes_odometry(executor):
     q = msg.pose.pose.orientation
     assert math.atan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y**2 + q.z**2)) == \
         pytest.approx(1.0)
+
+
+def test_supervisor_can_switch_stages_over_the_request_topic(executor):
+    add(executor, SupervisorNode(parameter_overrides=[
+        Parameter('robots', value=['robot_1']), Parameter('switch_transport', value='topic')]))
+    helper = add(executor, rclpy.create_node('helper'))
+    requests = []
+    helper.create_subscription(ParameterEvent, '/robot_1/controller/parameter_requests',
+                               requests.append, 10)
+    statuses = helper.create_publisher(DiagnosticStatus, '/robot_1/fcbf_status', 10)
+    report = ControllerStatus(0.0, 'robot_1', 'nominal', 0.2, 1.0, 'optimal', 0.0, 0.0, 0.0)
+
+    def switched():
+        statuses.publish(diagnostic(status_diagnostic(report)))
+        return bool(requests)
+    assert spin_until(executor, switched)
+    values = {p.name: Parameter.from_parameter_msg(p).value
+              for p in requests[0].changed_parameters}
+    assert requests[0].node == '/robot_1/controller' and values['stage'] == 'converged'

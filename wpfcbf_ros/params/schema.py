@@ -214,6 +214,10 @@ SUPERVISOR = _table(
               minimum=0.0, exclusive_minimum=True),
     ParamSpec('switch_retry', 'double', 1.0, 'resend a stage switch to a controller still '
               'reporting another stage after this long (s)', minimum=0.0, exclusive_minimum=True),
+    ParamSpec('switch_transport', 'string', 'service', 'how the rclpy supervisor sends stage '
+              'switches: the parameter services, or the parameter_requests topic (DDS '
+              'controllers); in process and over DDS always the topic',
+              choices=('service', 'topic'), read_only=True),
     ParamSpec('shutdown_on_converged', 'bool', False, 'exit once every robot has converged'),
     *BARRIER.values(),
 )

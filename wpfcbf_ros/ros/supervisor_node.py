@@ -17,13 +17,16 @@
 
 Reads every ``/<robot>/fcbf_status``; a stage switch is sent to ``/<robot>/controller``
 through ``AsyncParameterClient.set_parameters`` (``stage``, ``barrier.mu1``, ``barrier.mu2``),
-retried until the controller answers. Publishes ``/fleet/status`` at ``rate_hz``. With
-``shutdown_on_converged`` the node exits (code 0) once every robot has converged.
+retried until the controller answers. With ``switch_transport: topic`` it is published on
+``/<robot>/controller/parameter_requests`` instead, as controllers over raw DDS take it, and
+resent while the controller reports another stage. Publishes ``/fleet/status`` at ``rate_hz``.
+With ``shutdown_on_converged`` the node exits (code 0) once every robot has converged.
 """
 
 from typing import Any, Dict, Optional
 
 from diagnostic_msgs.msg import DiagnosticStatus
+from rcl_interfaces.msg import ParameterEvent
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.parameter_client import AsyncParameterClient
@@ -33,7 +36,7 @@ from wpfcbf_ros.fleet.config import controller_fqn
 from wpfcbf_ros.nodes.logic import SupervisorLogic
 from wpfcbf_ros.nodes.messages import FleetStatus, ParameterChange
 from wpfcbf_ros.nodes.status_codec import fleet_status_diagnostic, status_from_pairs
-from wpfcbf_ros.nodes.topics import FLEET_STATUS_TOPIC, status_topic
+from wpfcbf_ros.nodes.topics import FLEET_STATUS_TOPIC, parameter_topic, status_topic
 from wpfcbf_ros.params.schema import SUPERVISOR
 from wpfcbf_ros.ros.conversions import diagnostic
 from wpfcbf_ros.ros.parameters import validation_callback
@@ -51,8 +54,12 @@ class SupervisorNode(Node):
                                  lambda values: SupervisorLogic(values, strict=True))
         self.add_on_set_parameters_callback(validation_callback(fixed_parameters('supervisor')))
         params = self.logic.params
-        self.clients_by_robot = {r: AsyncParameterClient(self, controller_fqn(r))
-                                 for r in params['robots']}
+        self.by_topic = params['switch_transport'] == 'topic'
+        self.clients_by_robot = {} if self.by_topic else {
+            r: AsyncParameterClient(self, controller_fqn(r)) for r in params['robots']}
+        self.request_publishers = {
+            r: self.create_publisher(ParameterEvent, parameter_topic(r), 10)
+            for r in params['robots']} if self.by_topic else {}
         self.pending: Dict[str, ParameterChange] = {}
         self.in_flight: Dict[str, Future] = {}
         self.finished = False
@@ -79,8 +86,14 @@ class SupervisorNode(Node):
             return
         for topic, change in self.logic.status_callback(status, self.now()):
             robot = topic.strip('/').split('/')[0]
-            self.pending[robot] = change
             self.get_logger().info(f'{robot}: switch to {dict(change.values)["stage"]}')
+            if self.by_topic:
+                self.request_publishers[robot].publish(ParameterEvent(
+                    stamp=self.get_clock().now().to_msg(), node=controller_fqn(robot),
+                    changed_parameters=[Parameter(name, value=value).to_parameter_msg()
+                                        for name, value in change.values]))
+            else:
+                self.pending[robot] = change
         self.send_pending()
 
     def send_pending(self) -> None:
