@@ -28,8 +28,12 @@ import pytest
 from dds_support import require
 
 require('cyclonedds')
+pub = require('cyclonedds.pub')
+topics = require('cyclonedds.topic')
+channels = require('wpfcbf_ros.dds.channels')
 faults = require('wpfcbf_ros.dds.faults')
 participant = require('wpfcbf_ros.dds.participant')
+ros = require('wpfcbf_ros.dds.ros_types')
 runtime = require('wpfcbf_ros.dds.runtime')
 
 from wpfcbf_ros.cli.main import main as wpfcbf  # noqa: E402
@@ -114,6 +118,33 @@ def test_injected_faults_drop_and_delay(domain):
     assert len(lags) >= 15 and min(lags) >= 0.23
     on_time = [now - msg.omega for now, msg in listener.heard if 0.2 <= msg.omega < 0.6]
     assert len(on_time) >= 15 and max(on_time) < 0.1
+
+
+class StatusListener(Listener):
+    """Keeps what arrives on ``/fleet/status``."""
+
+    def subscriptions(self):
+        return {'/fleet/status': self.callback}
+
+
+def test_a_message_that_does_not_decode_is_logged_and_dropped(domain):
+    logged, listener = [], StatusListener()
+    node = runtime.DdsNode(listener, participant.open_participant(loopback=True),
+                           log=logged.append)
+    other = participant.open_participant(loopback=True)
+    writer = pub.DataWriter(other, topics.Topic(other, 'rt/fleet/status', ros.DiagnosticStatus),
+                            qos=channels.reliable_qos())
+    bad = ros.DiagnosticStatus(values=[ros.KeyValue('robot_1', 'nominal')])
+    good = ros.DiagnosticStatus(values=[ros.KeyValue('robot_1', 'nominal'),
+                                        ros.KeyValue('all_converged', 'false')])
+    end = time.monotonic() + 3.0
+    while not listener.heard and time.monotonic() < end:
+        writer.write(bad)
+        writer.write(good)
+        node.spin_once(0.05)
+    assert listener.heard and listener.heard[0][1].stages == (('robot_1', 'nominal'),)
+    assert logged and 'ignored a message on /fleet/status' in logged[0]
+    assert 'all_converged' in logged[0]
 
 
 @pytest.mark.parametrize('rule, match', [

@@ -16,6 +16,7 @@
 
 import math
 
+from hypothesis import given, settings, strategies as st
 import numpy as np
 import pytest
 
@@ -74,6 +75,25 @@ def run(controller_params, seconds):
         sim.set_commands(res.v, res.omega, sim.time)
         assert not sim.step().collisions
     return None, seen
+
+
+@settings(max_examples=200, deadline=None)
+@given(steps=st.lists(st.tuples(st.sampled_from([-1.0, -0.3, -0.06, -0.04, 0.0, 0.2]),
+                                st.booleans()), min_size=1, max_size=120),
+       resolution=st.booleans())
+def test_the_scalar_update_is_the_vectorised_one(steps, resolution):
+    vector = detector(**{'deadlock.resolution': resolution, 'deadlock.window': 0.5,
+                         'deadlock.detour_time': 0.7})
+    scalar = detector(**{'deadlock.resolution': resolution, 'deadlock.window': 0.5,
+                         'deadlock.detour_time': 0.7})
+    drift = 0.0
+    for upsilon, blocked in steps:
+        drift += 0.01                       # slow progress, so that both branches are taken
+        u = upsilon + drift
+        assert scalar.update_one(u, blocked) == vector.update(np.array([u]),
+                                                              np.array([blocked]))[0]
+        for name in ('best', 'since', 'detour_left', 'started'):
+            np.testing.assert_array_equal(getattr(scalar, name), getattr(vector, name))
 
 
 def test_the_paper_stalls_and_the_detour_resolves_it():

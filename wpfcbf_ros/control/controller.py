@@ -184,9 +184,9 @@ class FcbfController:
         diff, squared, ignored = self._neighbour_offsets(neighbours, r, l)
         rows = self._rows(lie, upsilon, r, phi, diff, squared)
         near = squared <= activation_reach(p) ** 2
-        blocked = np.array([near.any()])
-        state = int(self._detector.update(np.array([upsilon]), blocked)[0])
-        solution = self._detour(rows, r, phi, blocked, diff[near], squared[near]) \
+        blocked = bool(near.any())
+        state = self._detector.update_one(upsilon, blocked)
+        solution = self._detour(rows, r, phi, np.array([blocked]), diff[near], squared[near]) \
             if state == DETOUR else None
         if solution is None:
             solution = self._qp.solve(*rows)

@@ -111,6 +111,35 @@ class StallDetector:
             self.since = np.where(ended | detouring, 0, self.since)
         return state
 
+    def update_one(self, upsilon: float, blocked: bool) -> int:
+        """
+        Advance a one-robot detector: :meth:`update` on Python scalars, for the per-robot step.
+
+        Same rule and state as ``update(np.array([upsilon]), np.array([blocked]))[0]`` (tested),
+        without a dozen array operations on length-1 arrays.
+        """
+        best, since, left = float(self.best[0]), int(self.since[0]), int(self.detour_left[0])
+        if upsilon > best + self.progress:
+            best, since = upsilon, 0
+        else:
+            since += 1
+        stalled = upsilon < -self.progress and blocked and since >= self.window
+        state = STALLED if stalled else NONE
+        started = False
+        if self.resolution:
+            started = stalled and left == 0
+            if started:
+                left = self.detour_steps
+            if left > 0:
+                state = DETOUR
+                left -= 1
+                if left == 0:
+                    best = upsilon
+                since = 0
+        self.best[0], self.since[0], self.detour_left[0] = best, since, left
+        self.started[0] = started
+        return state
+
 
 def detour_direction(grad_omega: np.ndarray, sense: np.ndarray, outward: float) -> np.ndarray:
     """Return the unit directions ``s t + beta n`` (normalised) of a detour; (..., 2)."""

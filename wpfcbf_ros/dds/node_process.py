@@ -92,7 +92,7 @@ def run_node(kind: str, params_file: Optional[Path], name: Optional[str] = None,
     node = DdsNode(logic, open_participant(loopback),
                    cmd_vel_stamped=bool(params.get('cmd_vel_stamped', False)),
                    faults=FaultPlan.parse(faults),
-                   rate_scale=params.get('real_time_factor', 1.0))
+                   rate_scale=params.get('real_time_factor', 1.0), log=log)
     for sig in (signal.SIGINT, signal.SIGTERM):
         signal.signal(sig, lambda *_: node.request_stop())
     shutdown = isinstance(logic, SupervisorLogic) and logic.params['shutdown_on_converged']

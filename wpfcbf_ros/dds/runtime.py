@@ -74,14 +74,18 @@ class DdsNode:
     rate_scale
         Timers fire this many times faster than their period says (the simulator's
         ``real_time_factor``).
+    log
+        Where a message that does not decode is reported (it is then dropped).
 
     """
 
     def __init__(self, logic: Any, participant: DomainParticipant, *,
                  cmd_vel_stamped: bool = False, faults: Optional[FaultPlan] = None,
                  reader_qos: Optional[Any] = None, rate_scale: float = 1.0,
+                 log: Optional[Callable[[str], None]] = None,
                  clock: Callable[[], float] = time.monotonic) -> None:
         self.logic = logic
+        self.log = log or stderr_logger(type(logic).__name__)
         self.participant = participant
         self.faults = faults or FaultPlan()
         self._clock = clock
@@ -89,7 +93,7 @@ class DdsNode:
         self._stop = False
         self._topics: Dict[str, Topic] = {}
         self._waitset = WaitSet(participant)
-        self._readers: List[Tuple[DataReader, ReadCondition, Channel, Callable]] = []
+        self._readers: List[Tuple[str, DataReader, ReadCondition, Channel, Callable]] = []
         mask = SampleState.NotRead | ViewState.Any | InstanceState.Any
         for topic, handler in logic.subscriptions().items():
             ch = channel(topic, cmd_vel_stamped)
@@ -97,7 +101,7 @@ class DdsNode:
                                 ch.reader_qos)
             condition = ReadCondition(reader, mask)
             self._waitset.attach(condition)
-            self._readers.append((reader, condition, ch, handler))
+            self._readers.append((topic, reader, condition, ch, handler))
         self._writers: Dict[str, Tuple[DataWriter, Channel]] = {}
         for topic in getattr(logic, 'publications', list)():
             ch = channel(topic, cmd_vel_stamped)
@@ -151,12 +155,17 @@ class DdsNode:
         wait = min(timeout, MAX_WAIT, self._next_due() - self.now())
         if wait > 0.0:
             self._waitset.wait(duration(seconds=wait))
-        for reader, condition, ch, handler in self._readers:
+        for topic, reader, condition, ch, handler in self._readers:
             for sample in reader.take(TAKE, condition=condition):
                 if not sample.sample_info.valid_data:
                     continue
                 now = self.now()
-                self.publish(handler(ch.decode(sample, now), now))
+                try:
+                    message = ch.decode(sample, now)
+                except ValueError as exc:
+                    self.log(f'ignored a message on {topic}: {exc}')
+                    continue
+                self.publish(handler(message, now))
         now = self.now()
         for timer in self._timers:
             due, period, handler = timer
@@ -182,7 +191,7 @@ class DdsNode:
 
     def close(self) -> None:
         """Drop the readers, writers and topics (the participant stays)."""
-        for _, condition, _, _ in self._readers:
+        for _, _, condition, _, _ in self._readers:
             self._waitset.detach(condition)
         self._readers.clear()
         self._writers.clear()
