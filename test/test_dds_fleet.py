@@ -22,6 +22,9 @@ after a grace period) and checked to leave no node process behind.
 import os
 from pathlib import Path
 import signal
+import subprocess
+import sys
+import time
 
 import pytest
 
@@ -92,7 +95,8 @@ def test_a_killed_controller_stops_its_robot_and_a_restarted_one_rejoins(tmp_pat
     assert run.observer.timeouts > 0
     # ... the others keep their distance, and the restarted controller brings it in.
     fleet_m = run.outcome
-    assert run.observer.collisions == 0 and fleet_m.min_pair_distance >= COLLISION
+    assert run.observer.collisions == 0 and run.observer.wall_violations == 0
+    assert fleet_m.min_pair_distance >= COLLISION
     assert all(r.converged for r in fleet_m.robots)
     assert len(run.pids['robot_3']) == 2
     assert run.exit_codes['robot_3'] == 0 and run.exit_codes['unicycle_sim'] == 0
@@ -112,3 +116,39 @@ def test_dropped_and_delayed_odometry_stop_the_robot_safely(tmp_path):
     assert run.outcome.min_pair_distance >= COLLISION
     assert all(r.converged for r in run.outcome.robots)
     assert_all_gone(run.pids)
+
+
+def _children_of(launcher_pid):
+    """Pids whose environment names ``launcher_pid`` as their launcher (Linux /proc)."""
+    found = []
+    for entry in Path('/proc').iterdir():
+        if not entry.name.isdigit():
+            continue
+        try:
+            environ = (entry / 'environ').read_bytes().split(b'\0')
+        except OSError:
+            continue
+        if f'WPFCBF_PARENT_PID={launcher_pid}'.encode() in environ:
+            found.append(int(entry.name))
+    return found
+
+
+@pytest.mark.skipif(not sys.platform.startswith('linux'), reason='PR_SET_PDEATHSIG is Linux')
+def test_nodes_die_with_a_killed_launcher(tmp_path):
+    launcher_proc = subprocess.Popen(
+        [sys.executable, '-m', 'wpfcbf_ros', 'fleet', '--transport', 'dds', '--loopback',
+         '--out', str(tmp_path), '--duration', '60', '--no-plot'],
+        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        deadline = time.monotonic() + 60.0
+        while len(_children_of(launcher_proc.pid)) < 8 and time.monotonic() < deadline:
+            time.sleep(0.2)
+        children = _children_of(launcher_proc.pid)
+        assert len(children) == 8
+    finally:
+        launcher_proc.kill()
+        launcher_proc.wait()
+    deadline = time.monotonic() + 20.0
+    while _children_of(launcher_proc.pid) and time.monotonic() < deadline:
+        time.sleep(0.2)
+    assert _children_of(launcher_proc.pid) == []
