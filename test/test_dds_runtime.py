@@ -170,8 +170,11 @@ def test_bad_ros_domain_id_is_refused(value):
 
 
 def test_node_command_names_what_is_wrong(capsys):
-    with pytest.raises(SystemExit, match='--name'):
-        wpfcbf(['node', 'controller', '--loopback'])
+    assert wpfcbf(['node', 'controller', '--loopback']) == 2
+    assert '--name' in capsys.readouterr().err
+    assert wpfcbf(['fleet', '--transport', 'inprocess', '--inject',
+                   'unicycle_sim=drop:/robot_1/odom:1:2']) == 2
+    assert '--transport dds' in capsys.readouterr().err
     assert wpfcbf(['node', 'controller', '--name', 'robot_9', '--loopback']) == 2
     assert 'robot_9' in capsys.readouterr().err
     with pytest.raises(SystemExit) as stop:

@@ -70,6 +70,9 @@ def main(args: argparse.Namespace) -> int:
     """Run the fleet; write metrics.json, trajectories.csv and the figure to ``--out``."""
     params = args.params or default_params_file()
     if args.transport == 'inprocess':
+        if args.inject:
+            print('wpfcbf fleet: error: --inject needs --transport dds', file=sys.stderr)
+            return 2
         config = load_fleet_config(params)
         outcome = run_outcome(run_fleet(config, args.duration, progress=_progress))
     else:

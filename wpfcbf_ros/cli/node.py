@@ -16,6 +16,7 @@
 
 import argparse
 from pathlib import Path
+import sys
 
 from wpfcbf_ros.cli.dds_support import import_dds
 from wpfcbf_ros.dds.faults import parse_fault
@@ -41,7 +42,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument('--params', type=Path, default=None,
                         help='ROS 2 parameter file of the fleet (default: config/case_study.yaml)')
     parser.add_argument('--name', default=None,
-                        help="the robot a controller drives (required for 'controller')")
+                        help="the robot a controller drives (required for 'controller'); "
+                             'for the other nodes, the name in their log lines')
     parser.add_argument('--loopback', action='store_true',
                         help='keep DDS discovery and data on 127.0.0.1')
     parser.add_argument('--inject', action='append', default=[], metavar='RULE', type=_fault,
@@ -54,7 +56,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def main(args: argparse.Namespace) -> int:
     """Run the node until SIGINT or SIGTERM."""
     if args.kind == 'controller' and not args.name:
-        raise SystemExit("wpfcbf node: error: 'controller' needs --name ROBOT")
+        print("wpfcbf node: error: 'controller' needs --name ROBOT", file=sys.stderr)
+        return 2
     node_process = import_dds('node_process')
     return node_process.run_node(args.kind, args.params, args.name, loopback=args.loopback,
                                  faults=args.inject, duration=args.duration)
