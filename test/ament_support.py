@@ -31,6 +31,17 @@ def package_paths(*names: str):
     return [str(PACKAGE_ROOT / n) for n in names if (PACKAGE_ROOT / n).exists()]
 
 
+def skip_or_fail(reason: str, variable: str) -> None:
+    """
+    Skip the test with ``reason``, or fail it where ``<variable>=1`` (CI).
+
+    A check that did not run is not a pass where the machine is meant to run it.
+    """
+    if os.environ.get(variable) == '1':
+        pytest.fail(f'{variable}=1 but {reason}')
+    pytest.skip(reason, allow_module_level=True)
+
+
 def import_ament(module: str):
     """
     Import an ament linter module, looking in Debian's dist-packages as a last resort.
@@ -46,8 +57,5 @@ def import_ament(module: str):
     try:
         return importlib.import_module(module)
     except ImportError as exc:
-        message = (f'{module} is not installed ({exc}); on Debian: apt-get install '
-                   f'python3-{module.replace("_", "-")}')
-        if os.environ.get('WPFCBF_REQUIRE_AMENT') == '1':
-            pytest.fail(message)
-        pytest.skip(message)
+        skip_or_fail(f'{module} is not installed ({exc}); on Debian: apt-get install '
+                     f'python3-{module.replace("_", "-")}', 'WPFCBF_REQUIRE_AMENT')

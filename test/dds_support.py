@@ -15,9 +15,8 @@
 """Import the DDS transport for a test: skip without it, fail in CI (WPFCBF_REQUIRE_DDS=1)."""
 
 import importlib
-import os
 
-import pytest
+from ament_support import skip_or_fail
 
 
 def require(module: str):
@@ -30,7 +29,5 @@ def require(module: str):
     try:
         return importlib.import_module(module)
     except ModuleNotFoundError as exc:
-        reason = f'{exc.name} is not installed (pip install ".[test]")'
-        if os.environ.get('WPFCBF_REQUIRE_DDS') == '1':
-            pytest.fail(f'WPFCBF_REQUIRE_DDS=1 but {reason}')
-        pytest.skip(reason, allow_module_level=True)
+        skip_or_fail(f'{exc.name} is not installed (pip install ".[test]")',
+                     'WPFCBF_REQUIRE_DDS')

@@ -23,24 +23,30 @@ from wpfcbf_ros.fleet.metrics import (FleetOutcome, outcome_metrics, run_outcome
                                       write_trajectories)
 from wpfcbf_ros.fleet.run import perturbed, run_fleet
 
-__all__ = ['add_arguments', 'main', 'write_outputs']
+__all__ = ['add_arguments', 'add_run_arguments', 'main', 'print_progress', 'write_outputs']
+
+
+def add_run_arguments(parser: argparse.ArgumentParser, out: str, out_note: str = '') -> None:
+    """Add the options of a fleet run: ``--params``, ``--out``, ``--duration``, ``--no-plot``."""
+    parser.add_argument('--params', type=Path, default=None,
+                        help='ROS 2 parameter file (default: config/case_study.yaml)')
+    parser.add_argument('--out', type=Path, default=Path(out),
+                        help=f'output folder (default: {out}){out_note}')
+    parser.add_argument('--duration', type=float, default=60.0,
+                        help='simulated seconds at most (default: 60)')
+    parser.add_argument('--no-plot', action='store_true', help='skip the figure')
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Add the subcommand's options."""
-    parser.add_argument('--params', type=Path, default=None,
-                        help='ROS 2 parameter file (default: config/case_study.yaml)')
-    parser.add_argument('--out', type=Path, default=Path('out/case_study'),
-                        help='output folder (default: out/case_study)')
-    parser.add_argument('--duration', type=float, default=60.0,
-                        help='simulated seconds at most (default: 60)')
+    add_run_arguments(parser, 'out/case_study')
     parser.add_argument('--seed', type=int, default=None,
                         help='perturb the initial poses (<= 1 cm, 0.01 rad) reproducibly')
-    parser.add_argument('--no-plot', action='store_true', help='skip the figure')
     parser.add_argument('--animate', action='store_true', help='also write case_study.gif')
 
 
-def _progress(t: float, converged: int, robots: int) -> None:
+def print_progress(t: float, converged: int, robots: int) -> None:
+    """Rewrite the progress line on stderr: simulated time and converged robots."""
     sys.stderr.write(f'\r  t = {t:5.1f} s   converged {converged}/{robots}')
     sys.stderr.flush()
 
@@ -49,7 +55,7 @@ def main(args: argparse.Namespace) -> int:
     """Run the case study and write metrics.json, trajectories.csv and the figure."""
     config = perturbed(load_fleet_config(args.params), args.seed)
     print(f'case study: {len(config.robots)} robots, parameters from {config.source}')
-    run = run_fleet(config, args.duration, progress=_progress)
+    run = run_fleet(config, args.duration, progress=print_progress)
     sys.stderr.write('\n')
     return write_outputs(run_outcome(run), args)
 

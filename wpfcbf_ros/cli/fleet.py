@@ -15,11 +15,10 @@
 """``wpfcbf fleet``: a whole fleet, each node its own process over DDS (or all in one)."""
 
 import argparse
-from pathlib import Path
 import sys
 from typing import Dict, List, Tuple
 
-from wpfcbf_ros.cli.case_study import write_outputs
+from wpfcbf_ros.cli.case_study import add_run_arguments, print_progress, write_outputs
 from wpfcbf_ros.cli.dds_support import import_dds
 from wpfcbf_ros.dds.faults import parse_fault
 from wpfcbf_ros.fleet.config import default_params_file, load_fleet_config
@@ -46,24 +45,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument('--transport', choices=('dds', 'inprocess'), default='dds',
                         help='dds: one process per node over Cyclone DDS (default); '
                              'inprocess: every node in this process, on simulated time')
-    parser.add_argument('--params', type=Path, default=None,
-                        help='ROS 2 parameter file (default: config/case_study.yaml)')
-    parser.add_argument('--out', type=Path, default=Path('out/fleet'),
-                        help='output folder (default: out/fleet); node logs in OUT/logs')
-    parser.add_argument('--duration', type=float, default=60.0,
-                        help='simulated seconds at most (default: 60)')
+    add_run_arguments(parser, 'out/fleet', '; node logs in OUT/logs')
     parser.add_argument('--loopback', action='store_true',
                         help='keep DDS discovery and data on 127.0.0.1')
     parser.add_argument('--inject', action='append', default=[], metavar='NODE=RULE',
                         type=_node_fault,
                         help='fault on what NODE (unicycle_sim, supervisor or a robot) '
                              'publishes, as in wpfcbf node --inject; repeatable')
-    parser.add_argument('--no-plot', action='store_true', help='skip the figure')
-
-
-def _progress(t: float, converged: int, robots: int) -> None:
-    sys.stderr.write(f'\r  t = {t:5.1f} s   converged {converged}/{robots}')
-    sys.stderr.flush()
 
 
 def main(args: argparse.Namespace) -> int:
@@ -74,7 +62,7 @@ def main(args: argparse.Namespace) -> int:
             print('wpfcbf fleet: error: --inject needs --transport dds', file=sys.stderr)
             return 2
         config = load_fleet_config(params)
-        outcome = run_outcome(run_fleet(config, args.duration, progress=_progress))
+        outcome = run_outcome(run_fleet(config, args.duration, progress=print_progress))
     else:
         launcher = import_dds('fleet_launcher')
         faults: Dict[str, List[str]] = {}
@@ -84,7 +72,7 @@ def main(args: argparse.Namespace) -> int:
         try:
             outcome = launcher.run_fleet_dds(params, args.out / 'logs', args.duration,
                                              loopback=args.loopback, faults=faults,
-                                             progress=_progress).outcome
+                                             progress=print_progress).outcome
         except launcher.LaunchError as exc:
             print(f'\nwpfcbf fleet: error: {exc}', file=sys.stderr)
             return 1

@@ -24,27 +24,25 @@ from wpfcbf_ros.errors import ParameterError
 
 __all__ = ['main']
 
+#: Each subcommand: its name, the module with ``add_arguments`` and ``main``, its help.
+SUBCOMMANDS = (
+    ('case-study', case_study, "run the paper's six-robot case study"),
+    ('bench', bench, 'benchmark the controller and the fleet step'),
+    ('campaign', campaign, 'run random layouts headless'),
+    ('node', node, 'run one node as its own process (over DDS)'),
+    ('fleet', fleet, 'run a fleet, one process per node over DDS'),
+)
+
 
 def build_parser() -> argparse.ArgumentParser:
     """Return the parser of ``wpfcbf`` and its subcommands."""
     parser = argparse.ArgumentParser(
         prog='wpfcbf', description='Weighted polar finite-time CBF fleets, without ROS.')
     sub = parser.add_subparsers(dest='command', required=True)
-    case = sub.add_parser('case-study', help="run the paper's six-robot case study")
-    case_study.add_arguments(case)
-    case.set_defaults(run=case_study.main)
-    bench_parser = sub.add_parser('bench', help='benchmark the controller and the fleet step')
-    bench.add_arguments(bench_parser)
-    bench_parser.set_defaults(run=bench.main)
-    campaign_parser = sub.add_parser('campaign', help='run random layouts headless')
-    campaign.add_arguments(campaign_parser)
-    campaign_parser.set_defaults(run=campaign.main)
-    node_parser = sub.add_parser('node', help='run one node as its own process (over DDS)')
-    node.add_arguments(node_parser)
-    node_parser.set_defaults(run=node.main)
-    fleet_parser = sub.add_parser('fleet', help='run a fleet, one process per node over DDS')
-    fleet.add_arguments(fleet_parser)
-    fleet_parser.set_defaults(run=fleet.main)
+    for name, module, text in SUBCOMMANDS:
+        command = sub.add_parser(name, help=text)
+        module.add_arguments(command)
+        command.set_defaults(run=module.main)
     return parser
 
 

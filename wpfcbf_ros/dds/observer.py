@@ -61,6 +61,7 @@ class FleetObserver(Recorder):
         self._poses = np.asarray(config.simulator['initial_poses'],
                                  dtype=float).reshape(-1, 3).copy()
         self._offset = config.simulator['collision.offset']
+        self._pairs = np.triu_indices(len(self._poses), k=1)
         self.min_pair_distance = self._closest()
 
     def subscriptions(self) -> Dict[str, Callable]:
@@ -76,7 +77,7 @@ class FleetObserver(Recorder):
         if len(self._poses) < 2:
             return math.inf
         c = collision_centres(self._poses, self._offset)
-        i, j = np.triu_indices(len(c), k=1)
+        i, j = self._pairs
         return float(np.hypot(*(c[i] - c[j]).T).min())
 
     def _odometry_callback(self, name: str) -> Callable:
