@@ -46,9 +46,9 @@ setup(
     entry_points={
         'console_scripts': [
             'wpfcbf = wpfcbf_ros.cli.main:main',
-            'controller = wpfcbf_ros.ros.controller_node:main',
-            'unicycle_sim = wpfcbf_ros.ros.unicycle_sim_node:main',
-            'supervisor = wpfcbf_ros.ros.supervisor_node:main',
+            'controller = wpfcbf_ros.ros.entry:controller',
+            'unicycle_sim = wpfcbf_ros.ros.entry:unicycle_sim',
+            'supervisor = wpfcbf_ros.ros.entry:supervisor',
         ],
     },
 )

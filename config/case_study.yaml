@@ -33,7 +33,6 @@
     safety.gamma: 2.0
     safety.neighbour_radius: 1.0
     odom_timeout: 0.5
-    cmd_vel_stamped: false
 
 /unicycle_sim:
   ros__parameters:
@@ -58,4 +57,3 @@
     eps1: 3.0
     eps2: 0.5
     beta: 2.0
-    shutdown_on_converged: false

@@ -16,11 +16,13 @@
 The case study under ROS 2: the simulator, N namespaced controllers and the supervisor.
 
     ros2 launch wpfcbf_ros case_study.launch.py [params_file:=FILE] [num_robots:=N]
-        [shutdown_on_converged:=true]
+        [shutdown_on_converged:=true] [use_sim_time:=false]
 
-Robot names and initial poses come from the parameter file (the simulator's ``robots`` and
-``initial_poses``); the first ``num_robots`` are started. Each controller runs as
-``/<robot>/controller`` and is given ``robot_name`` and ``neighbours`` (every other robot started).
+The nodes and their per-node values come from ``wpfcbf_ros.fleet.launch_plan.fleet_nodes``, the
+one list that the in-process and DDS runs and the rclpy fleet test use too: robot names and
+initial poses from the parameter file (the simulator's ``robots`` and ``initial_poses``), the
+first ``num_robots`` of them, each controller as ``/<robot>/controller`` with ``robot_name``,
+``neighbours`` (every other robot started) and ``use_sim_time`` (the simulator's ``/clock``).
 With ``shutdown_on_converged:=true`` the launch ends when the supervisor exits.
 """
 
@@ -33,34 +35,29 @@ from launch.substitutions import LaunchConfiguration, PathJoinSubstitution
 from launch_ros.actions import Node
 from launch_ros.substitutions import FindPackageShare
 
-from wpfcbf_ros.fleet.config import load_fleet_config
+from wpfcbf_ros.fleet.launch_plan import fleet_nodes
+from wpfcbf_ros.params.yaml_file import load_parameter_file
+
+
+def _flag(context: LaunchContext, name: str) -> bool:
+    return LaunchConfiguration(name).perform(context).lower() == 'true'
 
 
 def launch_fleet(context: LaunchContext):
     """Create the nodes for the robots the parameter file lists."""
     params_file = LaunchConfiguration('params_file').perform(context)
     count = int(LaunchConfiguration('num_robots').perform(context))
-    shutdown = LaunchConfiguration('shutdown_on_converged').perform(context).lower() == 'true'
-    config = load_fleet_config(params_file, robots=count)
-    names = list(config.robots)
-    simulator = Node(package='wpfcbf_ros', executable='unicycle_sim', name='unicycle_sim',
-                     output='screen',
-                     parameters=[params_file, {'robots': names, 'initial_poses': list(
-                         config.simulator['initial_poses'])}])
-    controllers = [
-        Node(package='wpfcbf_ros', executable='controller', name='controller', namespace=name,
-             output='screen',
-             parameters=[params_file, {'robot_name': name,
-                                       'neighbours': [n for n in names if n != name]}])
-        for name in names]
-    supervisor = Node(package='wpfcbf_ros', executable='supervisor', name='supervisor',
-                      output='screen',
-                      parameters=[params_file, {'robots': names,
-                                                'shutdown_on_converged': shutdown}])
-    actions = [simulator, *controllers, supervisor]
+    shutdown = _flag(context, 'shutdown_on_converged')
+    plan = fleet_nodes(load_parameter_file(params_file), params_file, count, shutdown,
+                       _flag(context, 'use_sim_time'))
+    nodes = {spec.fqn: Node(package='wpfcbf_ros', executable=spec.executable, name=spec.name,
+                            namespace=spec.namespace or None, output='screen',
+                            parameters=[params_file, spec.values])
+             for spec in plan}
+    actions = list(nodes.values())
     if shutdown:
         actions.append(RegisterEventHandler(OnProcessExit(
-            target_action=supervisor, on_exit=[EmitEvent(event=Shutdown(
+            target_action=nodes['/supervisor'], on_exit=[EmitEvent(event=Shutdown(
                 reason='every robot converged'))])))
     return actions
 
@@ -76,5 +73,8 @@ def generate_launch_description() -> LaunchDescription:
                               description='how many of the file\'s robots to start'),
         DeclareLaunchArgument('shutdown_on_converged', default_value='false',
                               description='end the launch once every robot converged'),
+        DeclareLaunchArgument('use_sim_time', default_value='true',
+                              description='controllers and supervisor follow the simulator\'s '
+                                          '/clock'),
         OpaqueFunction(function=launch_fleet),
     ])

@@ -220,11 +220,23 @@ def test_parameter_topic_changes_are_typed_as_ros_parameter_changes():
     ctl = ControllerLogic({'robot_name': 'r'})
     logged = []
     ctl.log = logged.append
-    ctl.parameter_callback(ParameterChange(0.0, (('barrier.mu2', 5),)), 0.0)   # int, not double
+    ctl.parameter_callback(ParameterChange(0.0, (('barrier.mu2', 5),), '/r/controller'),
+                           0.0)   # int, not double
     assert not ctl.last_parameter_result.successful and ctl.params['barrier.mu2'] == 100.0
     assert 'barrier.mu2' in logged[0]
-    ctl.parameter_callback(ParameterChange(0.0, (('stage', 'stage1'), ('barrier.mu2', 5.0))), 0.0)
+    ctl.parameter_callback(ParameterChange(0.0, (('stage', 'stage1'), ('barrier.mu2', 5.0)),
+                                           '/r/controller'), 0.0)
     assert ctl.last_parameter_result.successful and ctl.params['stage'] == 'stage1'
+
+
+@pytest.mark.parametrize('node', ['', '/robot_2/controller', '/r/supervisor'])
+def test_parameter_topic_changes_for_another_node_are_refused(node):
+    ctl = ControllerLogic({'robot_name': 'r'})
+    logged = []
+    ctl.log = logged.append
+    ctl.parameter_callback(ParameterChange(0.0, (('stage', 'stage1'),), node), 0.0)
+    assert not ctl.last_parameter_result.successful and ctl.params['stage'] == 'nominal'
+    assert '/r/controller' in logged[0] and repr(node) in logged[0]
 
 
 # -- configuration files ------------------------------------------------------------------------

@@ -14,14 +14,15 @@
 
 """Unit tests of the rclpy shells with real rclpy; they skip where ROS 2 is not installed."""
 
+import itertools
 import math
 import time
 
 import pytest
 
-rclpy = pytest.importorskip(
-    'rclpy', reason='rclpy (ROS 2 Jazzy) is not installed: source /opt/ros/jazzy/setup.bash '
-                    'to run the node tests')
+from ros_support import require_rclpy
+
+rclpy = require_rclpy()
 
 from diagnostic_msgs.msg import DiagnosticStatus  # noqa: E402
 from geometry_msgs.msg import Twist  # noqa: E402
@@ -30,6 +31,7 @@ from rcl_interfaces.msg import ParameterEvent  # noqa: E402
 from rclpy.executors import SingleThreadedExecutor  # noqa: E402
 from rclpy.parameter import Parameter  # noqa: E402
 from rclpy.parameter_client import AsyncParameterClient  # noqa: E402
+from rosgraph_msgs.msg import Clock  # noqa: E402
 
 from wpfcbf_ros.nodes.messages import ControllerStatus  # noqa: E402
 from wpfcbf_ros.nodes.status_codec import status_diagnostic  # noqa: E402
@@ -98,22 +100,74 @@ def test_stage_switch_through_the_parameter_client(executor):
     assert controller.logic.controller.barrier.mu1 == 0.0
 
 
+def _request(node, *params):
+    return ParameterEvent(node=node, changed_parameters=[
+        Parameter(name, value=value).to_parameter_msg() for name, value in params])
+
+
 def test_stage_switch_through_the_parameter_request_topic(executor):
     controller = add(executor, ControllerNode(namespace='robot_1'))
     helper = add(executor, rclpy.create_node('helper'))
     requests = helper.create_publisher(ParameterEvent, '/robot_1/controller/parameter_requests',
                                        10)
-    msg = ParameterEvent(node='/robot_1/controller', changed_parameters=[
-        Parameter('stage', value='stage1').to_parameter_msg(),
-        Parameter('barrier.mu2', value=0.5).to_parameter_msg(),
-        Parameter('fcbf.rho', value=3.0).to_parameter_msg()])
+    switch = _request('/robot_1/controller', ('stage', 'stage1'), ('barrier.mu2', 0.5))
 
     def applied():
-        requests.publish(msg)
+        requests.publish(switch)
         return controller.get_parameter('stage').value == 'stage1'
     assert spin_until(executor, applied)
     assert controller.logic.params['barrier.mu2'] == 0.5
-    assert controller.get_parameter('fcbf.rho').value == 0.5      # rejected, kept
+
+
+def test_a_request_with_one_bad_value_changes_nothing(executor):
+    controller = add(executor, ControllerNode(namespace='robot_1'))
+    helper = add(executor, rclpy.create_node('helper'))
+    requests = helper.create_publisher(ParameterEvent, '/robot_1/controller/parameter_requests',
+                                       10)
+    bad = _request('/robot_1/controller', ('stage', 'stage1'), ('barrier.mu2', 0.5),
+                   ('fcbf.rho', 3.0))
+    marker = _request('/robot_1/controller', ('fcbf.gamma', 1.5))
+
+    def marker_applied():
+        requests.publish(bad)
+        requests.publish(marker)
+        return controller.get_parameter('fcbf.gamma').value == 1.5
+    assert spin_until(executor, marker_applied)
+    assert controller.get_parameter('stage').value == 'nominal'
+    assert controller.logic.params['stage'] == 'nominal'
+    assert controller.logic.params['barrier.mu2'] == 100.0
+    assert controller.get_parameter('fcbf.rho').value == 0.5
+
+
+def test_a_request_for_another_node_is_refused(executor):
+    controller = add(executor, ControllerNode(namespace='robot_1'))
+    helper = add(executor, rclpy.create_node('helper'))
+    requests = helper.create_publisher(ParameterEvent, '/robot_1/controller/parameter_requests',
+                                       10)
+    other = _request('/robot_2/controller', ('stage', 'stage1'))
+    marker = _request('/robot_1/controller', ('fcbf.gamma', 1.5))
+
+    def marker_applied():
+        requests.publish(other)
+        requests.publish(marker)
+        return controller.get_parameter('fcbf.gamma').value == 1.5
+    assert spin_until(executor, marker_applied)
+    assert controller.logic.params['stage'] == 'nominal'
+
+
+def test_the_supervisor_switches_all_weights_at_once(executor):
+    controller = add(executor, ControllerNode(namespace='robot_1'))
+    add(executor, SupervisorNode(parameter_overrides=[Parameter('robots', value=['robot_1'])]))
+    helper = add(executor, rclpy.create_node('helper'))
+    statuses = helper.create_publisher(DiagnosticStatus, '/robot_1/fcbf_status', 10)
+    singular = ControllerStatus(0.0, 'robot_1', 'nominal', -0.5, 1e-6, 'optimal', 0.0, 0.0, 0.0)
+
+    def switched():
+        statuses.publish(diagnostic(status_diagnostic(singular)))
+        return controller.logic.params['stage'] == 'stage1'
+    assert spin_until(executor, switched)
+    params = controller.logic.params
+    assert params['barrier.mu1'] == 1.0 and 0.0 < params['barrier.mu2'] < 1.0
 
 
 def test_controller_commands_from_odometry_and_stops_without(executor):
@@ -150,6 +204,36 @@ def test_simulator_publishes_odometry(executor):
     q = msg.pose.pose.orientation
     assert math.atan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y**2 + q.z**2)) == \
         pytest.approx(1.0)
+
+
+def test_simulator_publishes_clock_and_stamps_simulated_time(executor):
+    add(executor, UnicycleSimNode(parameter_overrides=[
+        Parameter('robots', value=['robot_1']),
+        Parameter('initial_poses', value=[0.5, 0.3, 1.0]),
+        Parameter('real_time_factor', value=4.0)]))
+    helper = add(executor, rclpy.create_node('helper'))
+    clocks, odometry = [], []
+    helper.create_subscription(Clock, '/clock', clocks.append, 10)
+    helper.create_subscription(Odometry, '/robot_1/odom', odometry.append, 10)
+    start = time.monotonic()
+    assert spin_until(executor, lambda: len(clocks) > 30)
+    wall = time.monotonic() - start
+    seconds = [c.clock.sec + 1e-9 * c.clock.nanosec for c in clocks]
+    assert all(b > a for a, b in itertools.pairwise(seconds))
+    assert seconds[-1] > 2.0 * wall                       # four times faster than the wall clock
+    stamp = odometry[-1].header.stamp
+    assert stamp.sec + 1e-9 * stamp.nanosec < 1000.0       # simulated, not the epoch
+
+
+def test_controller_on_sim_time_says_it_waits_for_the_clock(executor):
+    add(executor, ControllerNode(namespace='robot_1', parameter_overrides=[
+        Parameter('use_sim_time', value=True)]))
+    helper = add(executor, rclpy.create_node('helper'))
+    statuses = []
+    helper.create_subscription(DiagnosticStatus, '/robot_1/fcbf_status', statuses.append, 10)
+    assert spin_until(executor, lambda: bool(statuses), timeout=5.0)
+    values = {kv.key: kv.value for kv in statuses[-1].values}
+    assert values['qp_status'] == 'stopped' and 'waiting for /clock' in values['reason']
 
 
 def test_supervisor_can_switch_stages_over_the_request_topic(executor):

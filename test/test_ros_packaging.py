@@ -108,11 +108,19 @@ def test_package_xml_agrees_with_setup_py():
 
 def test_entry_points_name_modules_with_a_main():
     scripts = ast.literal_eval(setup_keywords()['entry_points'])['console_scripts']
-    targets = dict(re.match(r'(\S+) = (\S+):(\S+)', s).group(1, 2) for s in scripts)
+    targets = {m.group(1): m.group(2, 3) for m in
+               (re.match(r'(\S+) = (\S+):(\S+)', s) for s in scripts)}
     assert {'controller', 'unicycle_sim', 'supervisor', 'wpfcbf'} <= set(targets)
-    for name, module in targets.items():
+    for name, (module, function) in targets.items():
         path = ROOT / (module.replace('.', '/') + '.py')
         tree = ast.parse(path.read_text())
+        assert any(isinstance(n, ast.FunctionDef) and n.name == function for n in tree.body), name
+    # each ROS executable runs its node module's main, with the stop handlers installed first
+    from wpfcbf_ros.ros.entry import EXECUTABLES  # noqa: PLC0415 (no rclpy needed)
+    for name in ('controller', 'unicycle_sim', 'supervisor'):
+        assert targets[name] == ('wpfcbf_ros.ros.entry', name)
+        node_module = ROOT / (EXECUTABLES[name].replace('.', '/') + '.py')
+        tree = ast.parse(node_module.read_text())
         assert any(isinstance(n, ast.FunctionDef) and n.name == 'main' for n in tree.body), name
 
 

@@ -12,24 +12,56 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""wpfcbf_ros: weighted polar finite-time control barrier functions for unicycle fleets."""
+"""
+wpfcbf_ros: weighted polar finite-time control barrier functions for unicycle fleets.
 
-from wpfcbf_ros.control import ControlResult, FcbfController
-from wpfcbf_ros.core import (heading_bound, lemma1_singular_state, mu_bounds, singular_residual,
-                             virtual_point, WeightedPolarBarrier, wrap_angle)
-from wpfcbf_ros.errors import BarrierDomainError, ParameterError
+The public names are imported on first use (PEP 562), so that importing a submodule, such as
+the ROS 2 entry points, does not load numpy, scipy and the solvers first.
+"""
+
+import importlib
+from typing import Any
 
 __all__ = [
-                             'BarrierDomainError',
-                             'ControlResult',
-                             'FcbfController',
-                             'ParameterError',
-                             'WeightedPolarBarrier',
-                             'heading_bound',
-                             'lemma1_singular_state',
-                             'mu_bounds',
-                             'singular_residual',
-                             'virtual_point',
-                             'wrap_angle',
+    'BarrierDomainError',
+    'ControlResult',
+    'FcbfController',
+    'ParameterError',
+    'WeightedPolarBarrier',
+    'heading_bound',
+    'lemma1_singular_state',
+    'mu_bounds',
+    'singular_residual',
+    'virtual_point',
+    'wrap_angle',
 ]
 __version__ = '0.1.0'
+
+#: Where each public name lives.
+_HOMES = {
+    'BarrierDomainError': 'wpfcbf_ros.errors',
+    'ParameterError': 'wpfcbf_ros.errors',
+    'ControlResult': 'wpfcbf_ros.control',
+    'FcbfController': 'wpfcbf_ros.control',
+    'WeightedPolarBarrier': 'wpfcbf_ros.core',
+    'heading_bound': 'wpfcbf_ros.core',
+    'lemma1_singular_state': 'wpfcbf_ros.core',
+    'mu_bounds': 'wpfcbf_ros.core',
+    'singular_residual': 'wpfcbf_ros.core',
+    'virtual_point': 'wpfcbf_ros.core',
+    'wrap_angle': 'wpfcbf_ros.core',
+}
+
+
+def __getattr__(name: str) -> Any:
+    """Import a public name from its module on first use."""
+    home = _HOMES.get(name)
+    if home is None:
+        raise AttributeError(f'module {__name__!r} has no attribute {name!r}')
+    value = getattr(importlib.import_module(home), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list:
+    return sorted([*globals(), *__all__])

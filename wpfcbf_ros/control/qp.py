@@ -32,6 +32,7 @@ cleanly (solved and polished), its answer is repaired by the exact two-unknown s
 :mod:`wpfcbf_ros.control.exact2d`, so an ``optimal`` answer is the true optimum.
 """
 
+import signal
 from typing import NamedTuple, Optional, Tuple
 
 import numpy as np
@@ -168,6 +169,10 @@ class FcbfQp:
                 self._solver.update(l=lower, u=upper)
             result = self._solver.solve(raise_error=False)
             iterations += int(result.info.iter)
+            if result.info.status_val == osqp.SolverStatus.OSQP_SIGINT:
+                # OSQP takes SIGINT over while it solves: hand it back to the process.
+                signal.raise_signal(signal.SIGINT)
+                break
             clean = (result.info.status_val == osqp.SolverStatus.OSQP_SOLVED
                      and result.info.status_polish == 1)
             if rung == 0 and not clean:

@@ -27,16 +27,17 @@ from cyclonedds.core import Policy, Qos
 from cyclonedds.util import duration
 
 from wpfcbf_ros.dds import ros_types as ros
-from wpfcbf_ros.fleet.config import controller_fqn
-from wpfcbf_ros.nodes.messages import Odometry, ParameterChange, Velocity
+from wpfcbf_ros.fleet.launch_plan import controller_fqn
+from wpfcbf_ros.nodes.messages import Clock, Odometry, ParameterChange, Velocity
 from wpfcbf_ros.nodes.status_codec import (Diagnostic, events_diagnostic, events_from_pairs,
                                            fleet_status_diagnostic, fleet_status_from_pairs,
                                            status_diagnostic, status_from_pairs)
-from wpfcbf_ros.nodes.topics import EVENTS_TOPIC, FLEET_STATUS_TOPIC
+from wpfcbf_ros.nodes.topics import CLOCK_TOPIC, EVENTS_TOPIC, FLEET_STATUS_TOPIC
 from wpfcbf_ros.nodes.wire import (base_frame, fill_odometry, fill_twist, read_odometry,
-                                   read_velocity, seconds_to_stamp)
+                                   read_velocity, seconds_to_stamp, stamp_to_seconds)
 
-__all__ = ['Channel', 'channel', 'dds_topic_name', 'parameter_event', 'parameter_value',
+__all__ = ['Channel', 'channel', 'clock_qos', 'dds_topic_name', 'parameter_event',
+           'parameter_value',
            'reliable_qos', 'sensor_data_qos']
 
 #: rcl_interfaces/msg/ParameterType constants, by Python type (bool before int).
@@ -44,6 +45,13 @@ _PARAMETER_TYPES = ((bool, 1, 'bool_value'), (int, 2, 'integer_value'),
                     (float, 3, 'double_value'), (str, 4, 'string_value'))
 _ARRAY_TYPES = {6: 'bool_array_value', 7: 'integer_array_value', 8: 'double_array_value',
                 9: 'string_array_value'}
+
+
+def clock_qos() -> Qos:
+    """Return the QoS of rclpy's ``/clock`` subscription: BEST_EFFORT, KEEP_LAST 1."""
+    return Qos(Policy.Reliability.BestEffort, Policy.History.KeepLast(1),
+               Policy.Durability.Volatile,
+               Policy.DataRepresentation(use_cdrv0_representation=True))
 
 
 def reliable_qos(depth: int = 10) -> Qos:
@@ -119,15 +127,20 @@ def _python_value(value: ros.ParameterValue) -> Any:
 
 
 def parameter_event(change: ParameterChange, robot: str) -> ros.ParameterEvent:
-    """Return a parameter change for ``robot``'s controller as rcl_interfaces/ParameterEvent."""
+    """
+    Return a parameter change as rcl_interfaces/ParameterEvent.
+
+    ``node`` is the change's node, or ``robot``'s controller when the change names none.
+    """
     return ros.ParameterEvent(
-        stamp=_time(change.stamp), node=controller_fqn(robot),
+        stamp=_time(change.stamp), node=change.node or controller_fqn(robot),
         changed_parameters=[ros.Parameter(name, parameter_value(v)) for name, v in change.values])
 
 
 def _parameter_change(msg: ros.ParameterEvent, now: float) -> ParameterChange:
     params = [*msg.new_parameters, *msg.changed_parameters]
-    return ParameterChange(now, tuple((p.name, _python_value(p.value)) for p in params))
+    return ParameterChange(now, tuple((p.name, _python_value(p.value)) for p in params),
+                           msg.node)
 
 
 def _odometry(robot: str) -> Callable[[Odometry], ros.Odometry]:
@@ -157,6 +170,9 @@ def channel(topic: str, cmd_vel_stamped: bool = False) -> Channel:
         The topic is none the nodes use.
 
     """
+    if topic == CLOCK_TOPIC:
+        return Channel(ros.Clock, clock_qos(), lambda c: ros.Clock(_time(c.stamp)),
+                       lambda m, now: Clock(stamp_to_seconds(m.clock)))
     if topic == EVENTS_TOPIC:
         return Channel(ros.DiagnosticStatus, reliable_qos(),
                        lambda e: _diagnostic(events_diagnostic(e)),

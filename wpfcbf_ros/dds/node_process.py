@@ -92,13 +92,14 @@ def run_node(kind: str, params_file: Optional[Path], name: Optional[str] = None,
     node = DdsNode(logic, open_participant(loopback),
                    cmd_vel_stamped=bool(params.get('cmd_vel_stamped', False)),
                    faults=FaultPlan.parse(faults),
-                   rate_scale=params.get('real_time_factor', 1.0), log=log)
+                   rate_scale=params.get('real_time_factor', 1.0), log=log,
+                   use_sim_time=params.get('use_sim_time', False))
     for sig in (signal.SIGINT, signal.SIGTERM):
         signal.signal(sig, lambda *_: node.request_stop())
     shutdown = isinstance(logic, SupervisorLogic) and logic.params['shutdown_on_converged']
     log(f'running over DDS ({len(logic.subscriptions())} subscriptions)')
     if isinstance(logic, SimulatorLogic):
-        node.publish(logic.odometry(0.0))
+        node.publish(logic.start())
     started = time.monotonic()
     node.spin(duration, stop=lambda: shutdown and logic.done)
     node.close()

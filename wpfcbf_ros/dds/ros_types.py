@@ -28,7 +28,7 @@ from cyclonedds.idl import IdlStruct
 from cyclonedds.idl.annotations import final
 import cyclonedds.idl.types as t
 
-__all__ = ['DiagnosticStatus', 'Header', 'KeyValue', 'Odometry', 'Parameter',
+__all__ = ['Clock', 'DiagnosticStatus', 'Header', 'KeyValue', 'Odometry', 'Parameter',
            'ParameterEvent', 'ParameterValue', 'Point', 'Pose', 'PoseWithCovariance',
            'Quaternion', 'Time', 'Twist', 'TwistStamped', 'TwistWithCovariance', 'Vector3',
            'ros_type_name']
@@ -207,3 +207,11 @@ class ParameterEvent(IdlStruct, typename='rcl_interfaces::msg::dds_::ParameterEv
     new_parameters: t.sequence[Parameter] = field(default_factory=list)
     changed_parameters: t.sequence[Parameter] = field(default_factory=list)
     deleted_parameters: t.sequence[Parameter] = field(default_factory=list)
+
+
+@final
+@dataclass
+class Clock(IdlStruct, typename='rosgraph_msgs::msg::dds_::Clock_'):
+    """rosgraph_msgs/msg/Clock: simulated time, published on ``/clock``."""
+
+    clock: Time = field(default_factory=Time)

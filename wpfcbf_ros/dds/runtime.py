@@ -16,10 +16,14 @@
 Run one node logic over DDS: its subscriptions as readers, its publications as writers, its timers.
 
 A :class:`DdsNode` is what an rclpy node is to the ROS shells, with nothing but a participant:
-samples are taken as they arrive and handed to the logic with the node's clock (seconds since
-the node started, monotonic), timers fire on that clock at multiples of their period (a late
-tick fires once, and the next stays on the grid), and what a handler returns is written at once
-or, under an injected delay, later.
+samples are taken as they arrive and handed to the logic with the node's clock, timers fire on
+that clock at multiples of their period (a late tick fires once, and the next stays on the
+grid), and what a handler returns is written at once or, under an injected delay, later.
+
+The clock is the system's (seconds since the node started, monotonic), or with
+``use_sim_time`` the latest ``/clock`` (rosgraph_msgs/Clock), as in ROS 2. Until ``/clock``
+has started, no timer fires, and a logic that has ``waiting(now)`` publishes what it returns
+once a second (the controller: a zero command and a status saying it waits).
 """
 
 import heapq
@@ -38,6 +42,7 @@ from cyclonedds.util import duration
 
 from wpfcbf_ros.dds.channels import Channel, channel, dds_topic_name, reliable_qos
 from wpfcbf_ros.dds.faults import FaultPlan
+from wpfcbf_ros.nodes.topics import CLOCK_TOPIC
 
 __all__ = ['DdsNode', 'stderr_logger']
 
@@ -45,6 +50,8 @@ __all__ = ['DdsNode', 'stderr_logger']
 MAX_WAIT = 0.1
 #: Samples taken from one reader per wake-up.
 TAKE = 64
+#: While simulated time has not started, how often a node says it waits (s, system clock).
+WAITING_PERIOD = 1.0
 
 
 def stderr_logger(name: str) -> Callable[[str], None]:
@@ -76,6 +83,8 @@ class DdsNode:
         ``real_time_factor``).
     log
         Where a message that does not decode is reported (it is then dropped).
+    use_sim_time
+        The node's clock is the latest ``/clock``, not the system's.
 
     """
 
@@ -83,7 +92,8 @@ class DdsNode:
                  cmd_vel_stamped: bool = False, faults: Optional[FaultPlan] = None,
                  reader_qos: Optional[Any] = None, rate_scale: float = 1.0,
                  log: Optional[Callable[[str], None]] = None,
-                 clock: Callable[[], float] = time.monotonic) -> None:
+                 clock: Callable[[], float] = time.monotonic,
+                 use_sim_time: bool = False) -> None:
         self.logic = logic
         self.log = log or stderr_logger(type(logic).__name__)
         self.participant = participant
@@ -95,7 +105,14 @@ class DdsNode:
         self._waitset = WaitSet(participant)
         self._readers: List[Tuple[str, DataReader, ReadCondition, Channel, Callable]] = []
         mask = SampleState.NotRead | ViewState.Any | InstanceState.Any
-        for topic, handler in logic.subscriptions().items():
+        #: Simulated time of the latest /clock, None before the first (use_sim_time only).
+        self.sim_time: Optional[float] = None
+        self._use_sim_time = use_sim_time
+        self._waited = -math.inf
+        subscriptions = dict(logic.subscriptions())
+        if use_sim_time:
+            subscriptions[CLOCK_TOPIC] = self._clock_callback
+        for topic, handler in subscriptions.items():
             ch = channel(topic, cmd_vel_stamped)
             reader = DataReader(participant, self._topic(topic, ch), qos=reader_qos or
                                 ch.reader_qos)
@@ -118,8 +135,17 @@ class DdsNode:
         return self._topics[topic]
 
     def now(self) -> float:
-        """Return the node's clock: seconds since it started."""
+        """Return the node's clock: simulated time, or seconds since the node started."""
+        if self._use_sim_time:
+            return 0.0 if self.sim_time is None else self.sim_time
         return self._clock() - self._start
+
+    def _clock_callback(self, msg: Any, now: float) -> List[Tuple[str, Any]]:
+        if self.sim_time is not None and msg.stamp < self.sim_time:
+            for timer in self._timers:        # time went back (a new simulation): new grid
+                timer[0] = msg.stamp + timer[1]
+        self.sim_time = msg.stamp
+        return []
 
     def publish(self, publications: List[Tuple[str, Any]]) -> None:
         """
@@ -167,6 +193,9 @@ class DdsNode:
                     continue
                 self.publish(handler(message, now))
         now = self.now()
+        if self._use_sim_time and self.sim_time is None:
+            self._wait_for_clock()
+            return
         for timer in self._timers:
             due, period, handler = timer
             if due <= now:
@@ -175,6 +204,12 @@ class DdsNode:
         while self._held and self._held[0][0] <= now:
             _, _, topic, message = heapq.heappop(self._held)
             self._write(topic, message)
+
+    def _wait_for_clock(self) -> None:
+        waiting = getattr(self.logic, 'waiting', None)
+        if waiting is not None and self._clock() - self._waited >= WAITING_PERIOD:
+            self._waited = self._clock()
+            self.publish(waiting(self.now()))
 
     def _next_due(self) -> float:
         dues = [timer[0] for timer in self._timers]

@@ -15,9 +15,10 @@
 """
 A fleet's parameters from one ROS 2 parameter file, resolved per node as ``ros2 launch`` does.
 
-Node names are those of ``launch/case_study.launch.py``: ``/unicycle_sim``, ``/supervisor``
-and ``/<robot>/controller``, each controller given ``robot_name`` and ``neighbours`` (every other
-robot) on top of the file.
+The nodes are those of :func:`wpfcbf_ros.fleet.launch_plan.fleet_nodes`, the list that
+``launch/case_study.launch.py`` starts: ``/unicycle_sim``, ``/supervisor`` and
+``/<robot>/controller``. Each node takes the file, then its per-node values as a node-named
+block after it, resolved with rcl's rule (:mod:`wpfcbf_ros.params.yaml_file`).
 """
 
 from dataclasses import dataclass
@@ -26,9 +27,12 @@ import sys
 from typing import Any, Dict, Optional, Tuple, Union
 
 from wpfcbf_ros.errors import ParameterError
-from wpfcbf_ros.params.schema import CONTROLLER, SIMULATOR, SUPERVISOR
+from wpfcbf_ros.fleet.launch_plan import (controller_fqn, fleet_nodes, SIMULATOR_FQN,
+                                          SUPERVISOR_FQN)
+from wpfcbf_ros.params.schema import NODE_SCHEMAS
 from wpfcbf_ros.params.validate import validate_parameters
-from wpfcbf_ros.params.yaml_file import load_parameter_file, node_overrides, unknown_keys
+from wpfcbf_ros.params.yaml_file import (load_parameter_file, merge_sources, node_overrides,
+                                         unknown_keys)
 
 __all__ = [
     'SIMULATOR_FQN',
@@ -38,14 +42,6 @@ __all__ = [
     'default_params_file',
     'load_fleet_config',
 ]
-
-SIMULATOR_FQN = '/unicycle_sim'
-SUPERVISOR_FQN = '/supervisor'
-
-
-def controller_fqn(robot: str) -> str:
-    """Return the fully qualified name of ``robot``'s controller node."""
-    return f'/{robot}/controller'
 
 
 def default_params_file(name: str = 'case_study.yaml') -> Path:
@@ -95,31 +91,18 @@ def load_fleet_config(path: Optional[Union[str, Path]] = None,
     path = Path(path) if path is not None else default_params_file()
     blocks = load_parameter_file(path)
     source = str(path)
-    sim = node_overrides(blocks, SIMULATOR_FQN, SIMULATOR, source)
-    names = list(sim.get('robots', ()))
-    if robots is not None:
-        if not 1 <= robots <= len(names):
-            raise ParameterError('robots', f'expected 1 to {len(names)} robots for {source}, '
-                                           f'got {robots}')
-        names = names[:robots]
-        sim['robots'] = tuple(names)
-        sim['initial_poses'] = tuple(sim.get('initial_poses', ()))[:3 * robots]
-    sim = validate_parameters(SIMULATOR, sim)
-    if not names:
-        raise ParameterError('robots', f'expected at least one robot in {source}')
-    sup = node_overrides(blocks, SUPERVISOR_FQN, SUPERVISOR, source)
-    sup['robots'] = tuple(names)
-    sup = validate_parameters(SUPERVISOR, sup)
-    controllers = {}
-    for name in names:
-        values = node_overrides(blocks, controller_fqn(name), CONTROLLER, source)
-        values.update(robot_name=name, neighbours=tuple(n for n in names if n != name))
-        controllers[name] = validate_parameters(CONTROLLER, values)
-    nodes = [(SIMULATOR_FQN, SIMULATOR), (SUPERVISOR_FQN, SUPERVISOR)] + \
-        [(controller_fqn(n), CONTROLLER) for n in names]
-    stray = unknown_keys(blocks, nodes)
+    nodes = fleet_nodes(blocks, source, robots)
+    values = {}
+    for node in nodes:
+        schema = NODE_SCHEMAS[node.executable]
+        resolved = node_overrides(merge_sources([blocks, node.parameter_block()]), node.fqn,
+                                  schema, source)
+        values[node.fqn] = validate_parameters(schema, resolved)
+    stray = unknown_keys(blocks, [(n.fqn, NODE_SCHEMAS[n.executable]) for n in nodes])
     if stray:
         name, block = sorted(stray.items())[0]
         raise ParameterError(name, f'unknown parameter: no node declares it (in {source}, '
                                    f'block {block})')
-    return FleetConfig(source, sim, sup, controllers)
+    names = values[SIMULATOR_FQN]['robots']
+    return FleetConfig(source, values[SIMULATOR_FQN], values[SUPERVISOR_FQN],
+                       {name: values[controller_fqn(name)] for name in names})

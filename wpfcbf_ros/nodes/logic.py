@@ -28,11 +28,13 @@ from typing import Any, Callable, Dict, List, Mapping, Optional, Tuple
 from wpfcbf_ros.control.controller import FcbfController
 from wpfcbf_ros.errors import ParameterError
 from wpfcbf_ros.fleet.algorithm1 import Algorithm1, resolve_mu_safe
+from wpfcbf_ros.fleet.launch_plan import controller_fqn
 from wpfcbf_ros.fleet.simulator import StepReport, UnicycleFleet
-from wpfcbf_ros.nodes.messages import (ControllerStatus, FleetEvents, FleetStatus, Odometry,
-                                       ParameterChange, Velocity)
-from wpfcbf_ros.nodes.topics import (cmd_vel_topic, EVENTS_TOPIC, FLEET_STATUS_TOPIC,
-                                     odom_topic, parameter_topic, status_topic)
+from wpfcbf_ros.nodes.messages import (Clock, ControllerStatus, FleetEvents, FleetStatus,
+                                       Odometry, ParameterChange, Velocity)
+from wpfcbf_ros.nodes.topics import (CLOCK_TOPIC, cmd_vel_topic, EVENTS_TOPIC,
+                                     FLEET_STATUS_TOPIC, odom_topic, parameter_topic,
+                                     status_topic)
 from wpfcbf_ros.params.schema import SUPERVISOR
 from wpfcbf_ros.params.validate import validate_parameters
 
@@ -60,7 +62,8 @@ class ControllerLogic:
 
     Own odometry older than ``odom_timeout`` (or none yet) gives a zero command with status
     ``stopped``; a neighbour's last known pose is kept (the simulator stops robots that lose
-    their commands, so the last pose is where it is).
+    their commands, so the last pose is where it is). Parameter changes on the parameter topic
+    are taken only when addressed to this node (``/<robot>/controller``).
     """
 
     def __init__(self, params: Mapping[str, Any], strict: bool = False) -> None:
@@ -70,6 +73,7 @@ class ControllerLogic:
             raise ParameterError('robot_name', 'expected the name of this robot, got an empty '
                                                'string')
         self.robot = name
+        self.fqn = controller_fqn(name)
         self._poses: Dict[str, Tuple[float, float, float]] = {}
         self._own_stamp = -math.inf
         self.last_parameter_result = SetResult(True)
@@ -114,9 +118,13 @@ class ControllerLogic:
         Apply a parameter change from the parameter topic, as a ROS parameter change is applied.
 
         The types are checked strictly (an integer is not a double, as in ROS 2); a rejected
-        change leaves every parameter as it was and is logged.
+        change, or one addressed to another node, leaves every parameter as it was and is
+        logged.
         """
-        result = self.set_parameters(dict(msg.values), strict=True)
+        if msg.node != self.fqn:
+            result = SetResult(False, f'addressed to node {msg.node!r}, not {self.fqn}')
+        else:
+            result = self.set_parameters(dict(msg.values), strict=True)
         self.last_parameter_result = result
         if not result.successful:
             self.log(f'rejected parameters {dict(msg.values)}: {result.reason}')
@@ -134,13 +142,20 @@ class ControllerLogic:
         """Solve one step and publish the command and the status."""
         pose = self._poses.get(self.robot)
         if pose is None or now - self._own_stamp > self.params['odom_timeout']:
-            reason = 'no odometry yet' if pose is None else (
-                f'odometry stale ({now - self._own_stamp:.3f} s > odom_timeout)')
-            return self._publish(now, 0.0, 0.0, 'stopped', 0.0, 0.0, 0.0, 0.0, 0.0, reason)
+            return self.idle(now, 'no odometry yet' if pose is None else (
+                f'odometry stale ({now - self._own_stamp:.3f} s > odom_timeout)'))
         neighbours = [p for name, p in self._poses.items() if name != self.robot]
         res = self.controller.compute(pose, neighbours)
         return self._publish(now, res.v, res.omega, res.status, res.upsilon, res.lie_norm,
                              res.slack, res.solve_time, res.phi_term, res.reason, res.deadlock)
+
+    def idle(self, now: float, reason: str) -> List[Publication]:
+        """Publish a zero command and a ``stopped`` status that says why."""
+        return self._publish(now, 0.0, 0.0, 'stopped', 0.0, 0.0, 0.0, 0.0, 0.0, reason)
+
+    def waiting(self, now: float) -> List[Publication]:
+        """Say, once a second, that simulated time has not started (a zero command)."""
+        return self.idle(now, 'waiting for /clock (use_sim_time is true)')
 
     def _publish(self, now: float, v: float, omega: float, status: str, upsilon: float,
                  lie_norm: float, slack: float, solve_time: float, phi_term: float,
@@ -168,7 +183,7 @@ class SimulatorLogic:
 
     def publications(self) -> List[str]:
         """Return the topics this node publishes on."""
-        return [*(odom_topic(name) for name in self.fleet.names), EVENTS_TOPIC]
+        return [*(odom_topic(name) for name in self.fleet.names), EVENTS_TOPIC, CLOCK_TOPIC]
 
     def timers(self) -> List[Tuple[float, Handler]]:
         """Return the integration timer."""
@@ -181,6 +196,10 @@ class SimulatorLogic:
             return []
         return callback
 
+    def start(self) -> List[Publication]:
+        """Return what the simulator publishes when it starts: the poses, and time 0."""
+        return [*self.odometry(self.fleet.time), (CLOCK_TOPIC, Clock(self.fleet.time))]
+
     def odometry(self, now: float) -> List[Publication]:
         """Return every robot's current odometry."""
         f = self.fleet
@@ -190,7 +209,7 @@ class SimulatorLogic:
 
     def timer_callback(self, now: float) -> List[Publication]:
         """
-        Integrate one step, then publish odometry and any rule violation.
+        Integrate one step, then publish odometry, any rule violation and the time reached.
 
         What it publishes is stamped with the simulated time it reached, whatever ``now`` is.
         """
@@ -205,6 +224,7 @@ class SimulatorLogic:
                 now, tuple((names[i], names[j]) for i, j in report.collisions),
                 tuple(names[i] for i in report.wall_violations),
                 tuple(names[i] for i in report.timed_out), report.min_pair_distance)))
+        out.append((CLOCK_TOPIC, Clock(now)))
         return out
 
 
@@ -251,7 +271,8 @@ class SupervisorLogic:
         if switch is None:
             return []
         self.switches.append(switch)
-        change = ParameterChange(now, tuple(switch.parameters().items()))
+        change = ParameterChange(now, tuple(switch.parameters().items()),
+                                 controller_fqn(switch.robot))
         self._sent[switch.robot] = (change, now)
         return [(parameter_topic(switch.robot), change)]
 
@@ -259,7 +280,7 @@ class SupervisorLogic:
         sent = self._sent.get(robot)
         if sent is None or now - sent[1] < self.params['switch_retry']:
             return []
-        change = ParameterChange(now, sent[0].values)
+        change = ParameterChange(now, sent[0].values, sent[0].node)
         self._sent[robot] = (change, now)
         return [(parameter_topic(robot), change)]
 

@@ -22,7 +22,8 @@ converts them to and from nav_msgs/Odometry, geometry_msgs/Twist and the status 
 from dataclasses import dataclass
 from typing import Any, Tuple
 
-__all__ = ['ControllerStatus', 'FleetEvents', 'FleetStatus', 'Odometry', 'ParameterChange',
+__all__ = ['Clock', 'ControllerStatus', 'FleetEvents', 'FleetStatus', 'Odometry',
+           'ParameterChange',
            'Velocity']
 
 
@@ -87,7 +88,19 @@ class FleetStatus:
 
 @dataclass(frozen=True)
 class ParameterChange:
-    """Controller parameters to set, as (name, value) pairs, validated by the receiver."""
+    """
+    Parameters to set on the node ``node`` (its fully qualified name), as (name, value) pairs.
+
+    The receiver validates them, and refuses a change addressed to another node.
+    """
 
     stamp: float
     values: Tuple[Tuple[str, Any], ...]
+    node: str = ''
+
+
+@dataclass(frozen=True)
+class Clock:
+    """Simulated time (s), as the simulator publishes it on ``/clock``."""
+
+    stamp: float

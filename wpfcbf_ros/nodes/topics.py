@@ -15,6 +15,7 @@
 """Topic names shared by every transport (SPEC §8), relative to the ROS graph's root."""
 
 __all__ = [
+    'CLOCK_TOPIC',
     'EVENTS_TOPIC',
     'FLEET_STATUS_TOPIC',
     'cmd_vel_topic',
@@ -23,6 +24,8 @@ __all__ = [
     'status_topic',
 ]
 
+#: Simulated time (rosgraph_msgs/Clock), published by the simulator.
+CLOCK_TOPIC = '/clock'
 #: Collisions and wall violations found by the simulator.
 EVENTS_TOPIC = '/fleet/events'
 #: The supervisor's stages of every robot.

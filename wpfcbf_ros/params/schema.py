@@ -23,7 +23,10 @@ from dataclasses import dataclass
 import math
 from typing import Any, Dict, Optional, Tuple
 
-__all__ = ['CONTROLLER', 'NODE_SCHEMAS', 'SIMULATOR', 'SUPERVISOR', 'ParamSpec']
+__all__ = ['CONTROLLER', 'NODE_SCHEMAS', 'ROS_BUILTIN', 'SIMULATOR', 'SUPERVISOR', 'ParamSpec']
+
+#: Parameters that rclpy declares on every node: a parameter file may set them for any node.
+ROS_BUILTIN = frozenset({'use_sim_time', 'start_type_description_service'})
 
 #: ROS parameter types used here (rcl_interfaces/ParameterType names, lower case).
 TYPES = ('bool', 'integer', 'double', 'string', 'double_array', 'string_array')
@@ -118,6 +121,11 @@ ARENA = _table(
               minimum=0.0, exclusive_minimum=True),
 )
 
+#: ROS 2's own parameter, declared by rclpy; the DDS transport honours it too.
+USE_SIM_TIME = ParamSpec('use_sim_time', 'bool', False,
+                         'run on simulated time from /clock (rosgraph_msgs/Clock), published by '
+                         'unicycle_sim')
+
 CONTROLLER = _table(
     ParamSpec('robot_name', 'string', '', 'this robot (empty: the node namespace)',
               read_only=True),
@@ -174,6 +182,7 @@ CONTROLLER = _table(
               minimum=0.0, exclusive_minimum=True),
     ParamSpec('cmd_vel_stamped', 'bool', False, 'publish geometry_msgs/TwistStamped',
               read_only=True),
+    USE_SIM_TIME,
 )
 
 SIMULATOR = _table(
@@ -219,6 +228,7 @@ SUPERVISOR = _table(
               'controllers); in process and over DDS always the topic',
               choices=('service', 'topic'), read_only=True),
     ParamSpec('shutdown_on_converged', 'bool', False, 'exit once every robot has converged'),
+    USE_SIM_TIME,
     *BARRIER.values(),
 )
 

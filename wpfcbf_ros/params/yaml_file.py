@@ -13,29 +13,36 @@
 # limitations under the License.
 
 """
-ROS 2 parameter files (``<node>: {ros__parameters: {...}}``), read the way rcl reads them.
+ROS 2 parameter files (``<node>: {ros__parameters: {...}}``), resolved the way rcl resolves them.
 
 Node keys may use the wildcards ``*`` (one namespace level or a name) and ``**`` (any number of
-levels): ``/**`` reaches every node, ``/**/controller`` every controller. Blocks whose node name is
-a wildcard are applied first, in file order, then blocks naming the node, so a fully qualified
-block wins. A node takes from wildcard-name blocks the keys it declares; a key in a block that
-names the node must be one of its parameters, and a key that no node declares is an error: a typo
-in a YAML file is an error, not a silent default. Values are checked with ROS's strictness (an
-integer for a double parameter is rejected).
+levels): ``/**`` reaches every node, ``/**/controller`` every controller. The rule, measured
+against rclpy (SPEC §10): every source (each parameter file in order, then ``-p`` overrides,
+which are a ``/**`` block) merges into one table keyed by node-name pattern, the keys kept in the
+order of their first appearance and a later source overwriting values inside the same key; a
+node then applies the keys that match it in that order, each over the ones before. So a block
+that comes later in the table wins, whatever its wildcards.
+
+Unknown keys are errors, not silent defaults: a key in a block that names the node (no wildcard
+in its last segment) must be one of the node's parameters, and a key that no node of the package
+declares is an error wherever it is. Values are checked with ROS's strictness (an integer for a
+double parameter is rejected).
 """
 
 from pathlib import Path
 import re
-from typing import Any, Dict, Iterable, Mapping, Tuple, Union
+from typing import Any, Dict, Iterable, List, Mapping, Sequence, Tuple, Union
 
 import yaml
 
 from wpfcbf_ros.errors import ParameterError
-from wpfcbf_ros.params.schema import ParamSpec
+from wpfcbf_ros.params.schema import ParamSpec, ROS_BUILTIN
 from wpfcbf_ros.params.validate import check_value
 
-__all__ = ['load_parameter_file', 'node_overrides', 'unknown_keys']
+__all__ = ['check_node_keys', 'load_parameter_file', 'merge_sources', 'node_overrides',
+           'parse_parameter_text', 'unknown_keys']
 
+#: Node key -> {dotted parameter name: value}, in the order rcl applies them.
 ParameterFile = Dict[str, Dict[str, Any]]
 
 
@@ -48,29 +55,57 @@ def _flatten(prefix: str, tree: Mapping[str, Any], out: Dict[str, Any]) -> None:
             out[name] = value
 
 
-def load_parameter_file(path: Union[str, Path]) -> ParameterFile:
+def parse_parameter_text(text: str, source: str) -> ParameterFile:
     """
-    Read a parameter file into ``{node key: {dotted parameter name: value}}``.
+    Read the text of a parameter file into ``{node key: {dotted parameter name: value}}``.
 
-    Nested mappings under ``ros__parameters`` are flattened with dots, as ROS does.
+    Nested mappings under ``ros__parameters`` are flattened with dots, as ROS does; node keys
+    are made absolute (``robot_1/controller`` is ``/robot_1/controller``).
+
+    Raises
+    ------
+    ParameterError
+        The text is not YAML, or not a mapping of node keys to ``ros__parameters``.
+
     """
-    path = Path(path)
     try:
-        tree = yaml.safe_load(path.read_text())
-    except (OSError, yaml.YAMLError) as exc:
-        raise ParameterError(str(path), f'cannot read the parameter file: {exc}') from exc
+        tree = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        raise ParameterError(source, f'cannot read the parameter file: {exc}') from exc
     if not isinstance(tree, dict):
-        raise ParameterError(str(path), 'expected a mapping of node names to ros__parameters')
+        raise ParameterError(source, 'expected a mapping of node names to ros__parameters')
     blocks: ParameterFile = {}
     for node, body in tree.items():
         if not isinstance(body, dict) or set(body) != {'ros__parameters'} or \
                 not isinstance(body['ros__parameters'], dict):
-            raise ParameterError(f'{path}: {node}', 'expected exactly one key, '
-                                                    'ros__parameters, holding a mapping')
+            raise ParameterError(f'{source}: {node}', 'expected exactly one key, '
+                                                      'ros__parameters, holding a mapping')
         flat: Dict[str, Any] = {}
         _flatten('', body['ros__parameters'], flat)
-        blocks[_absolute(str(node))] = flat
+        blocks.setdefault(_absolute(str(node)), {}).update(flat)
     return blocks
+
+
+def load_parameter_file(path: Union[str, Path]) -> ParameterFile:
+    """Read a parameter file (see :func:`parse_parameter_text`)."""
+    try:
+        text = Path(path).read_text()
+    except OSError as exc:
+        raise ParameterError(str(path), f'cannot read the parameter file: {exc}') from exc
+    return parse_parameter_text(text, str(path))
+
+
+def merge_sources(sources: Iterable[ParameterFile]) -> ParameterFile:
+    """
+    Merge parameter sources as rcl does: keys in order of first appearance, later values win.
+
+    A source is a parameter file, or the ``-p`` overrides as ``{'/**': {...}}``.
+    """
+    merged: ParameterFile = {}
+    for blocks in sources:
+        for key, values in blocks.items():
+            merged.setdefault(_absolute(key), {}).update(values)
+    return merged
 
 
 def _absolute(key: str) -> str:
@@ -91,10 +126,17 @@ def _names_node(key: str) -> bool:
     return '*' not in key.rsplit('/', 1)[-1]
 
 
+def _matching(blocks: ParameterFile, fqn: str) -> List[Tuple[str, Dict[str, Any]]]:
+    return [(key, values) for key, values in blocks.items() if _pattern(key).match(fqn)]
+
+
 def node_overrides(blocks: ParameterFile, fqn: str, schema: Mapping[str, ParamSpec],
                    source: str = 'parameter file') -> Dict[str, Any]:
     """
     Return the values that ``blocks`` give the node ``fqn`` (e.g. ``/robot_1/controller``).
+
+    Keys that the node does not declare are left out (see :func:`check_node_keys` for which of
+    them are errors).
 
     Raises
     ------
@@ -103,23 +145,46 @@ def node_overrides(blocks: ParameterFile, fqn: str, schema: Mapping[str, ParamSp
         the message names the parameter and the block.
 
     """
-    matching = [(key, values) for key, values in blocks.items() if _pattern(key).match(fqn)]
-    ordered = [kv for kv in matching if not _names_node(kv[0])] + \
-        [kv for kv in matching if _names_node(kv[0])]
+    check_node_keys(blocks, fqn, schema, (), source)
     out: Dict[str, Any] = {}
-    for key, values in ordered:
+    for key, values in _matching(blocks, fqn):
         for name, value in values.items():
             spec = schema.get(name)
             if spec is None:
-                if _names_node(key):
-                    raise ParameterError(name, f'unknown parameter of {fqn} (in {source}, '
-                                               f'block {key})')
                 continue
             try:
                 out[name] = check_value(spec, value, strict=True)
             except ParameterError as exc:
                 raise ParameterError(name, f'{exc.reason} (in {source}, block {key})') from exc
     return out
+
+
+def check_node_keys(blocks: ParameterFile, fqn: str, schema: Mapping[str, ParamSpec],
+                    package: Sequence[Mapping[str, ParamSpec]] = (),
+                    source: str = 'parameter file') -> None:
+    """
+    Reject the keys that reach node ``fqn`` and that it cannot take.
+
+    A key of a block naming the node must be one of its parameters (or a ROS built-in such as
+    ``use_sim_time``); a key of a wildcard block must be declared by one of ``package``'s tables
+    (every node of the package), when they are given.
+
+    Raises
+    ------
+    ParameterError
+        Naming the key, the node and the block.
+
+    """
+    for key, values in _matching(blocks, fqn):
+        for name in values:
+            if name in schema or name in ROS_BUILTIN:
+                continue
+            if _names_node(key):
+                raise ParameterError(name, f'unknown parameter of {fqn} (in {source}, '
+                                           f'block {key})')
+            if package and not any(name in table for table in package):
+                raise ParameterError(name, f'unknown parameter: no node of wpfcbf_ros declares '
+                                           f'it (in {source}, block {key})')
 
 
 def unknown_keys(blocks: ParameterFile,
@@ -130,6 +195,6 @@ def unknown_keys(blocks: ParameterFile,
     for key, values in blocks.items():
         reached = [schema for fqn, schema in nodes if _pattern(key).match(fqn)]
         for name in values:
-            if not any(name in schema for schema in reached):
+            if name not in ROS_BUILTIN and not any(name in schema for schema in reached):
                 unknown[name] = key
     return unknown

@@ -18,9 +18,11 @@
 Subscribes to its own ``odom`` and to each neighbour's ``/<name>/odom`` (sensor-data QoS), solves
 the QP at ``rate_hz`` and publishes ``cmd_vel`` (Twist, or TwistStamped when ``cmd_vel_stamped``)
 and ``fcbf_status`` (diagnostic_msgs/DiagnosticStatus). Stale own odometry gives a zero command.
+Under ``use_sim_time`` the control timer runs on ``/clock``; until the clock starts, the node
+publishes a zero command and a ``stopped`` status (``waiting for /clock``) once a second.
 """
 
-from typing import Any, Dict, List
+from typing import Any, Dict, List, Sequence
 
 from diagnostic_msgs.msg import DiagnosticStatus
 from geometry_msgs.msg import Twist, TwistStamped
@@ -31,31 +33,37 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import qos_profile_sensor_data
 
-from wpfcbf_ros.nodes.logic import ControllerLogic, SetResult
+from wpfcbf_ros.nodes.logic import ControllerLogic, Publication, SetResult
 from wpfcbf_ros.nodes.messages import ControllerStatus, Velocity
 from wpfcbf_ros.nodes.status_codec import status_diagnostic
 from wpfcbf_ros.nodes.topics import odom_topic
 from wpfcbf_ros.params.schema import CONTROLLER
 from wpfcbf_ros.ros.conversions import diagnostic, odometry_from_msg, twist_msg
 from wpfcbf_ros.ros.parameters import validation_callback
-from wpfcbf_ros.ros.shell import build_logic, node_seconds, run
+from wpfcbf_ros.ros.shell import (build_logic, EndpointTypeCheck, node_seconds, run,
+                                  steady_timer)
 
 __all__ = ['ControllerNode', 'main']
 
 
 class ControllerNode(Node):
-    """The controller node; ``kwargs`` go to ``rclpy.node.Node`` (e.g. parameter_overrides)."""
+    """
+    The controller node.
 
-    def __init__(self, **kwargs: Any) -> None:
+    ``ros_args`` is the command line, whose parameter files are checked for unknown keys;
+    ``kwargs`` go to ``rclpy.node.Node`` (e.g. ``parameter_overrides``).
+    """
+
+    def __init__(self, *, ros_args: Sequence[str] = (), **kwargs: Any) -> None:
         super().__init__('controller', **kwargs)
-        self.logic = build_logic(self, CONTROLLER, self._make_logic)
+        self.logic = build_logic(self, CONTROLLER, self._make_logic, ros_args)
         self.add_on_set_parameters_callback(validation_callback(self.apply_parameters))
         self.add_post_set_parameters_callback(self.post_set_parameters_callback)
         robot = self.logic.robot
         params = self.logic.params
         self.stamped = params['cmd_vel_stamped']
-        self.cmd_publisher = self.create_publisher(
-            TwistStamped if self.stamped else Twist, 'cmd_vel', 10)
+        message_type = TwistStamped if self.stamped else Twist
+        self.cmd_publisher = self.create_publisher(message_type, 'cmd_vel', 10)
         self.status_publisher = self.create_publisher(DiagnosticStatus, 'fcbf_status', 10)
         self.odom_subscription = self.create_subscription(
             Odometry, 'odom', self.odom_callback, qos_profile_sensor_data)
@@ -67,9 +75,17 @@ class ControllerNode(Node):
         self.request_subscription = self.create_subscription(
             ParameterEvent, '~/parameter_requests', self.parameter_request_callback, 10)
         self.timer = self.create_timer(1.0 / params['rate_hz'], self.timer_callback)
+        self.type_check = EndpointTypeCheck(
+            self, self.cmd_publisher.topic_name,
+            f'geometry_msgs/msg/{message_type.__name__}', 'subscriptions',
+            'set cmd_vel_stamped the same on the controller and the robot or simulator')
+        self.check_timer = steady_timer(self, 1.0, self.type_check)
+        self.wait_timer = steady_timer(self, 1.0, self.wait_callback) \
+            if params['use_sim_time'] else None
         self.get_logger().info(
             f'FCBF controller for {robot}: {len(params["neighbours"])} neighbours, '
-            f'{params["rate_hz"]:g} Hz, stage {params["stage"]}')
+            f'{params["rate_hz"]:g} Hz, stage {params["stage"]}'
+            f'{", on /clock" if params["use_sim_time"] else ""}')
 
     def _make_logic(self, values: Dict[str, Any]) -> ControllerLogic:
         if not values['robot_name']:     # read-only and empty: the namespace names the robot
@@ -103,19 +119,24 @@ class ControllerNode(Node):
         """
         Set parameters sent on ``~/parameter_requests`` (what a supervisor over raw DDS sends).
 
-        They go through ``set_parameters``, so the node's parameters, their validation and the
-        parameter events are those of a service call.
+        A request whose ``node`` is not this node is refused. The parameters go through
+        ``set_parameters_atomically``: the validation and the parameter events are those of a
+        service call, and either every parameter is set or none.
         """
+        me = self.get_fully_qualified_name()
+        if msg.node != me:
+            self.get_logger().warning(f'refused a parameter request for node {msg.node!r}: '
+                                      f'this node is {me}')
+            return
         try:
             params = [Parameter.from_parameter_msg(p)
                       for p in (*msg.new_parameters, *msg.changed_parameters)]
-            results = self.set_parameters(params)
-        except (ParameterException, ValueError) as exc:
+            result = self.set_parameters_atomically(params)
+        except (ParameterException, ValueError, TypeError) as exc:
             self.get_logger().warning(f'rejected parameter request: {exc}')
             return
-        for param, result in zip(params, results, strict=True):
-            if not result.successful:
-                self.get_logger().warning(f'rejected {param.name}: {result.reason}')
+        if not result.successful:
+            self.get_logger().warning(f'rejected parameter request: {result.reason}')
 
     def odom_callback(self, msg: Odometry) -> None:
         """Store this robot's odometry."""
@@ -128,8 +149,21 @@ class ControllerNode(Node):
 
     def timer_callback(self) -> None:
         """Solve one step; publish the command and the status."""
+        self.send(self.logic.timer_callback(self.now()))
+
+    def wait_callback(self) -> None:
+        """Until ``/clock`` starts, say so, with a zero command and a stopped status."""
+        if self.get_clock().now().nanoseconds > 0:
+            self.wait_timer.cancel()
+            return
+        self.get_logger().warning('use_sim_time is true and /clock has not started yet',
+                                  throttle_duration_sec=10.0)
+        self.send(self.logic.waiting(self.now()))
+
+    def send(self, publications: List[Publication]) -> None:
+        """Publish the logic's command and status as ROS messages."""
         stamp = self.get_clock().now().to_msg()
-        for _, message in self.logic.timer_callback(self.now()):
+        for _, message in publications:
             if isinstance(message, Velocity):
                 self.cmd_publisher.publish(twist_msg(message, self.stamped, stamp,
                                                      self.logic.robot))
@@ -138,8 +172,8 @@ class ControllerNode(Node):
 
 
 def main(args=None) -> None:
-    """Run the controller node until SIGINT or shutdown."""
-    run(ControllerNode, args)
+    """Run the controller node until SIGINT, SIGTERM or shutdown."""
+    run(ControllerNode, args, name='controller')
 
 
 if __name__ == '__main__':

@@ -19,9 +19,11 @@ from typing import Any, Callable, Dict, List, Mapping
 
 from rcl_interfaces.msg import (FloatingPointRange, IntegerRange, ParameterDescriptor,
                                 SetParametersResult)
+from rclpy.exceptions import ParameterException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
+from wpfcbf_ros.errors import ParameterError
 from wpfcbf_ros.params.ros_declarations import ros_declaration
 from wpfcbf_ros.params.schema import ParamSpec
 
@@ -50,9 +52,19 @@ def declare_from_schema(node: Node, schema: Mapping[str, ParamSpec]) -> Dict[str
 
     ROS checks types and closed ranges here; the caller then validates the whole set with the
     node logic (cross-parameter rules), before it registers :func:`validation_callback`.
+    Parameters rclpy declares itself (``use_sim_time``) are read, not declared again.
+
+    Raises
+    ------
+    ParameterError
+        rclpy rejected an override (its type, or a descriptor's range); names the parameter.
+
     """
     values: Dict[str, Any] = {}
     for spec in schema.values():
+        if node.has_parameter(spec.name):
+            values[spec.name] = python_value(node.get_parameter(spec.name).value)
+            continue
         decl = ros_declaration(spec)
         descriptor = ParameterDescriptor(
             description=decl.description, additional_constraints=decl.additional_constraints,
@@ -65,7 +77,10 @@ def declare_from_schema(node: Node, schema: Mapping[str, ParamSpec]) -> Dict[str
             lo, hi, step = decl.integer_range
             descriptor.integer_range = [IntegerRange(from_value=lo, to_value=hi, step=step)]
         default = decl.default if decl.default is not None else _TYPES[decl.type]
-        parameter = node.declare_parameter(decl.name, default, descriptor)
+        try:
+            parameter = node.declare_parameter(decl.name, default, descriptor)
+        except ParameterException as exc:
+            raise ParameterError(decl.name, f'rejected by rclpy: {exc.args[0]}') from None
         value = python_value(parameter.value)
         if value is None:      # declared by type and not overridden: an empty array
             value = []

@@ -14,34 +14,75 @@
 
 """What every rclpy shell does the same way: declare and build its logic, tell time, and run."""
 
-from typing import Any, Callable, Mapping, Optional
+import sys
+from typing import Any, Callable, Mapping, Optional, Sequence
 
 import rclpy
-from rclpy.executors import ExternalShutdownException
+from rclpy.clock import Clock, ClockType
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+import rclpy.logging
 from rclpy.node import Node
+from rclpy.signals import SignalHandlerOptions
+from rclpy.timer import Timer
 
 from wpfcbf_ros.errors import ParameterError
 from wpfcbf_ros.nodes.logic import SetResult
-from wpfcbf_ros.params.schema import ParamSpec
+from wpfcbf_ros.params.ros_arguments import parameter_sources
+from wpfcbf_ros.params.schema import NODE_SCHEMAS, ParamSpec
+from wpfcbf_ros.params.yaml_file import check_node_keys, merge_sources, node_overrides
+from wpfcbf_ros.ros import stop
 from wpfcbf_ros.ros.parameters import declare_from_schema
 
-__all__ = ['build_logic', 'fixed_parameters', 'node_seconds', 'run']
+__all__ = ['EndpointTypeCheck', 'StartError', 'build_logic', 'fixed_parameters', 'node_seconds',
+           'run', 'steady_timer']
+
+#: The longest the spin loop waits before it looks at the stop flag again (s).
+SPIN_PERIOD = 0.05
 
 
-def build_logic(node: Node, schema: Mapping[str, ParamSpec],
-                factory: Callable[[dict], Any]) -> Any:
+class StartError(Exception):
+    """A node cannot start (invalid parameters); already logged as fatal. Exit code 1."""
+
+
+def check_ros_arguments(fqn: str, schema: Mapping[str, ParamSpec],
+                        ros_args: Sequence[str]) -> None:
+    """
+    Check what the command line's parameter files and ``-p`` give node ``fqn``, as rcl reads them.
+
+    rclpy ignores a key that the node does not declare; here it is an error where a block names
+    the node, or where no node of the package declares it (a typo), and every value the node
+    takes is checked with the node's rules.
+
+    Raises
+    ------
+    ParameterError
+        Naming the parameter, the node and the block.
+
+    """
+    sources = parameter_sources(ros_args)
+    if not sources:
+        return
+    blocks = merge_sources(sources)
+    check_node_keys(blocks, fqn, schema, tuple(NODE_SCHEMAS.values()), 'the parameter files')
+    node_overrides(blocks, fqn, schema, 'the parameter files')
+
+
+def build_logic(node: Node, schema: Mapping[str, ParamSpec], factory: Callable[[dict], Any],
+                ros_args: Sequence[str] = ()) -> Any:
     """
     Declare ``schema`` on ``node`` and build its logic from the values it took.
 
-    The whole set is validated once here (rclpy checks each parameter alone); an invalid file
-    stops the node with a fatal log naming the parameter.
+    The parameter files and ``-p`` overrides of ``ros_args`` are checked first
+    (:func:`check_ros_arguments`), then rclpy checks each declared value alone, then the logic
+    validates the whole set. Any rejection is logged as fatal, naming the parameter, and raises
+    :class:`StartError`.
     """
-    values = declare_from_schema(node, schema)
     try:
-        return factory(values)
+        check_ros_arguments(node.get_fully_qualified_name(), schema, ros_args)
+        return factory(declare_from_schema(node, schema))
     except ParameterError as exc:
         node.get_logger().fatal(f'invalid parameters: {exc}')
-        raise
+        raise StartError(str(exc)) from None
 
 
 def fixed_parameters(what: str) -> Callable[[Any], SetResult]:
@@ -52,33 +93,81 @@ def fixed_parameters(what: str) -> Callable[[Any], SetResult]:
 
 
 def node_seconds(node: Node) -> float:
-    """Return the node's clock in seconds."""
+    """Return the node's clock in seconds (simulated time under ``use_sim_time``)."""
     return node.get_clock().now().nanoseconds * 1e-9
 
 
-def run(make_node: Callable[[], Node], args=None,
-        finished: Optional[Callable[[Any], bool]] = None) -> None:
-    """
-    Run a node the Jazzy way: init, spin, clean exit (code 0) on SIGINT or shutdown.
+def steady_timer(node: Node, period: float, callback: Callable[[], None]) -> Timer:
+    """Return a timer on the steady clock, which runs whether or not ``/clock`` does."""
+    return node.create_timer(period, callback, clock=Clock(clock_type=ClockType.STEADY_TIME))
 
-    With ``finished`` the node is spun until ``finished(node)`` is true. Invalid parameters
-    (already logged as fatal by :func:`build_logic`) exit with code 1, without a traceback.
+
+class EndpointTypeCheck:
     """
-    rclpy.init(args=args)
+    Warn, once per type, when the other side of a topic uses another message type.
+
+    DDS does not match a Twist publisher with a TwistStamped subscription, and neither side
+    hears of it: a robot then never moves and nothing says why. ``side`` is ``publishers`` (a
+    subscriber checks who publishes) or ``subscriptions`` (a publisher checks who subscribes).
+    Call it periodically (graph changes are not signalled to Python).
+    """
+
+    def __init__(self, node: Node, topic: str, expected: str, side: str, hint: str) -> None:
+        self.node = node
+        self.topic = topic
+        self.expected = expected
+        self.side = side
+        self.hint = hint
+        self.reported: set = set()
+
+    def __call__(self) -> None:
+        """Look at the topic's endpoints now; log what does not match."""
+        endpoints = (self.node.get_publishers_info_by_topic(self.topic)
+                     if self.side == 'publishers'
+                     else self.node.get_subscriptions_info_by_topic(self.topic))
+        for info in endpoints:
+            if info.topic_type != self.expected and info.topic_type not in self.reported:
+                self.reported.add(info.topic_type)
+                self.node.get_logger().error(
+                    f'{self.topic}: {info.node_namespace.rstrip("/")}/{info.node_name} uses '
+                    f'{info.topic_type}, this node {self.expected}: they cannot talk '
+                    f'({self.hint})')
+
+
+def run(make_node: Callable[..., Node], args: Optional[Sequence[str]] = None,
+        finished: Optional[Callable[[Any], bool]] = None, name: str = 'wpfcbf_ros') -> None:
+    """
+    Run a node until SIGINT, SIGTERM, shutdown or ``finished(node)``; exit code 0.
+
+    SIGINT and SIGTERM only request a stop (:mod:`wpfcbf_ros.ros.stop`): the loop ends between
+    two waits, the node is destroyed, and rclpy is shut down last, so no callback runs on a
+    context that is gone. ``make_node(ros_args=...)`` receives the command line. A node whose
+    parameters are invalid, or a command line that rcl cannot read, exits with code 1 and a
+    fatal log, without a traceback.
+    """
+    stop.install()
+    argv = list(sys.argv if args is None else args)
+    if stop.requested():
+        return
+    try:
+        rclpy.init(args=argv, signal_handler_options=SignalHandlerOptions.NO)
+    except RuntimeError as exc:       # rcl's RCLError: e.g. a parameter file it cannot parse
+        rclpy.logging.get_logger(name).fatal(f'cannot start: {exc}')
+        raise SystemExit(1) from None
+    executor = SingleThreadedExecutor()
     node = None
     failed = False
     try:
-        node = make_node()
-        if finished is None:
-            rclpy.spin(node)
-        else:
-            while rclpy.ok() and not finished(node):
-                rclpy.spin_once(node, timeout_sec=0.1)
+        node = make_node(ros_args=argv)
+        executor.add_node(node)
+        while not stop.requested() and rclpy.ok() and not (finished and finished(node)):
+            executor.spin_once(timeout_sec=SPIN_PERIOD)
+    except StartError:
+        failed = True
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
-    except ParameterError:
-        failed = True
     finally:
+        executor.shutdown()
         if node is not None:
             node.destroy_node()
         rclpy.try_shutdown()

@@ -16,14 +16,15 @@
 ``ros2 run wpfcbf_ros supervisor``: Algorithm 1 over the fleet, a shell over SupervisorLogic.
 
 Reads every ``/<robot>/fcbf_status``; a stage switch is sent to ``/<robot>/controller``
-through ``AsyncParameterClient.set_parameters`` (``stage``, ``barrier.mu1``, ``barrier.mu2``),
-retried until the controller answers. With ``switch_transport: topic`` it is published on
+through ``AsyncParameterClient.set_parameters_atomically`` (``stage``, ``barrier.mu1``,
+``barrier.mu2`` all together or not at all), retried until the controller answers. With
+``switch_transport: topic`` it is published on
 ``/<robot>/controller/parameter_requests`` instead, as controllers over raw DDS take it, and
 resent while the controller reports another stage. Publishes ``/fleet/status`` at ``rate_hz``.
 With ``shutdown_on_converged`` the node exits (code 0) once every robot has converged.
 """
 
-from typing import Any, Dict, Optional
+from typing import Any, Dict, Optional, Sequence
 
 from diagnostic_msgs.msg import DiagnosticStatus
 from rcl_interfaces.msg import ParameterEvent
@@ -32,7 +33,7 @@ from rclpy.parameter import Parameter
 from rclpy.parameter_client import AsyncParameterClient
 from rclpy.task import Future
 
-from wpfcbf_ros.fleet.config import controller_fqn
+from wpfcbf_ros.fleet.launch_plan import controller_fqn
 from wpfcbf_ros.nodes.logic import SupervisorLogic
 from wpfcbf_ros.nodes.messages import FleetStatus, ParameterChange
 from wpfcbf_ros.nodes.status_codec import fleet_status_diagnostic, status_from_pairs
@@ -46,12 +47,12 @@ __all__ = ['SupervisorNode', 'main']
 
 
 class SupervisorNode(Node):
-    """The supervisor node; ``kwargs`` go to ``rclpy.node.Node``."""
+    """The supervisor node; ``ros_args`` as for the controller, ``kwargs`` go to ``Node``."""
 
-    def __init__(self, **kwargs: Any) -> None:
+    def __init__(self, *, ros_args: Sequence[str] = (), **kwargs: Any) -> None:
         super().__init__('supervisor', **kwargs)
         self.logic = build_logic(self, SUPERVISOR,
-                                 lambda values: SupervisorLogic(values, strict=True))
+                                 lambda values: SupervisorLogic(values, strict=True), ros_args)
         self.add_on_set_parameters_callback(validation_callback(fixed_parameters('supervisor')))
         params = self.logic.params
         self.by_topic = params['switch_transport'] == 'topic'
@@ -89,7 +90,7 @@ class SupervisorNode(Node):
             self.get_logger().info(f'{robot}: switch to {dict(change.values)["stage"]}')
             if self.by_topic:
                 self.request_publishers[robot].publish(ParameterEvent(
-                    stamp=self.get_clock().now().to_msg(), node=controller_fqn(robot),
+                    stamp=self.get_clock().now().to_msg(), node=change.node,
                     changed_parameters=[Parameter(name, value=value).to_parameter_msg()
                                         for name, value in change.values]))
             else:
@@ -103,7 +104,7 @@ class SupervisorNode(Node):
             if robot in self.in_flight or not client.services_are_ready():
                 continue
             parameters = [Parameter(name, value=value) for name, value in change.values]
-            future = client.set_parameters(parameters)
+            future = client.set_parameters_atomically(parameters)
             self.in_flight[robot] = future
             future.add_done_callback(lambda f, r=robot, c=change: self.switch_done(r, c, f))
 
@@ -112,11 +113,11 @@ class SupervisorNode(Node):
         self.in_flight.pop(robot, None)
         response: Optional[Any] = future.result()
         if response is None:
-            self.get_logger().warning(f'{robot}: set_parameters failed, retrying')
+            self.get_logger().warning(f'{robot}: set_parameters_atomically failed, retrying')
             return
-        rejected = [r.reason for r in response.results if not r.successful]
-        if rejected:
-            self.get_logger().error(f'{robot}: controller rejected the switch: {rejected}')
+        if not response.result.successful:
+            self.get_logger().error(f'{robot}: controller rejected the switch: '
+                                    f'{response.result.reason}')
         if self.pending.get(robot) is change:
             del self.pending[robot]
 
@@ -134,7 +135,7 @@ class SupervisorNode(Node):
 
 def main(args=None) -> None:
     """Run the supervisor until SIGINT, shutdown, or convergence with shutdown_on_converged."""
-    run(SupervisorNode, args, finished=lambda node: node.finished)
+    run(SupervisorNode, args, finished=lambda node: node.finished, name='supervisor')
 
 
 if __name__ == '__main__':

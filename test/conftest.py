@@ -1,0 +1,40 @@
+# Copyright 2026 The wpfcbf_ros authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+Every ROS 2 and DDS process the tests start stays on loopback, each test in its own domain.
+
+``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST`` is set for the whole session (child processes
+inherit it), and each test gets a ``ROS_DOMAIN_ID`` of its own, so that no test hears
+another's nodes. Cyclone DDS processes are started with ``--loopback`` by the tests.
+"""
+
+import itertools
+import os
+
+import pytest
+
+os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+os.environ.pop('ROS_STATIC_PEERS', None)
+
+# Domains 1..100, starting from this session's process id, one per test.
+_domains = itertools.count(os.getpid() % 50)
+
+
+@pytest.fixture(autouse=True)
+def ros_domain(monkeypatch) -> int:
+    """Give the test a ROS domain of its own (also the Cyclone DDS domain)."""
+    domain = 1 + next(_domains) % 100
+    monkeypatch.setenv('ROS_DOMAIN_ID', str(domain))
+    return domain

@@ -1,0 +1,174 @@
+# Copyright 2026 The wpfcbf_ros authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""Real rclpy for a test: skip without it, fail in CI (``WPFCBF_REQUIRE_ROS=1``)."""
+
+import os
+from pathlib import Path
+import signal
+import subprocess
+import sys
+import time
+from typing import Dict, List, Optional, Sequence
+
+import yaml
+
+from ament_support import skip_or_fail
+
+#: The command that starts one of the package's ROS 2 executables, as its console script does.
+EXECUTABLE = [sys.executable, '-m', 'wpfcbf_ros.ros']
+INSTALL_HINT = ("rclpy (ROS 2 Jazzy) is not installed: pip install '.[ros]' (the PyPI wheels of "
+                'Jazzy) or source /opt/ros/jazzy/setup.bash')
+
+
+def require_rclpy():
+    """Import rclpy, or skip the test module (fail it where WPFCBF_REQUIRE_ROS=1)."""
+    try:
+        import rclpy  # noqa: PLC0415
+    except ImportError as exc:
+        skip_or_fail(f'{INSTALL_HINT} ({exc})', 'WPFCBF_REQUIRE_ROS')
+    return rclpy
+
+
+def ros_command(executable: str, *ros_args: str) -> List[str]:
+    """Return the command line of a package executable with ``--ros-args``."""
+    return [*EXECUTABLE, executable, '--ros-args', *ros_args]
+
+
+class Processes:
+    """Processes a test started, each with its log; stopped by PID whatever happens."""
+
+    def __init__(self, log_dir: Path) -> None:
+        self.log_dir = Path(log_dir)
+        self.log_dir.mkdir(parents=True, exist_ok=True)
+        self.procs: Dict[str, subprocess.Popen] = {}
+
+    def start(self, key: str, command: Sequence[str],
+              env: Optional[Dict[str, str]] = None) -> subprocess.Popen:
+        """Start ``command`` as ``key``, its output to ``<log_dir>/<key>.log``."""
+        with self._path(key).open('wb') as out:
+            proc = subprocess.Popen(list(command), stdin=subprocess.DEVNULL, stdout=out,
+                                    stderr=subprocess.STDOUT, env=env or dict(os.environ))
+        self.procs[key] = proc
+        return proc
+
+    def log(self, key: str) -> str:
+        """Return what process ``key`` wrote."""
+        return self._path(key).read_text(errors='replace')
+
+    def _path(self, key: str) -> Path:
+        return self.log_dir / (key.strip('/').replace('/', '_') + '.log')
+
+    def signal(self, key: str, sig: int = signal.SIGINT, timeout: float = 15.0) -> int:
+        """Send ``sig`` to process ``key`` and return its exit code."""
+        proc = self.procs[key]
+        if proc.poll() is None:
+            proc.send_signal(sig)
+        return proc.wait(timeout)
+
+    def wait(self, key: str, timeout: float) -> Optional[int]:
+        """Return the exit code of ``key`` once it exits within ``timeout`` s, else None."""
+        try:
+            return self.procs[key].wait(timeout)
+        except subprocess.TimeoutExpired:
+            return None
+
+    def kill_all(self) -> None:
+        """SIGKILL whatever is still running, by PID."""
+        for proc in self.procs.values():
+            if proc.poll() is None:
+                proc.kill()
+                proc.wait(10)
+
+
+def catches_sigterm(pid: int) -> bool:
+    """
+    Return whether process ``pid`` has a SIGTERM handler (Linux ``/proc``).
+
+    Python installs none; the package's entry points install theirs before anything else, so
+    this tells that a node process has passed interpreter start-up.
+    """
+    try:
+        status = Path(f'/proc/{pid}/status').read_text()
+    except OSError:
+        return False
+    caught = next(line.split()[1] for line in status.splitlines() if line.startswith('SigCgt'))
+    return bool(int(caught, 16) >> (signal.SIGTERM - 1) & 1)
+
+
+def wait_for(predicate, timeout: float, step: float = 0.1) -> bool:
+    """Poll ``predicate`` until it is true or ``timeout`` s pass; return its last value."""
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        if predicate():
+            return True
+        time.sleep(step)
+    return bool(predicate())
+
+
+def launch_command(spec, params_file: Path, folder: Path) -> List[str]:
+    """
+    Return the command that starts a :class:`~wpfcbf_ros.fleet.launch_plan.NodeLaunch`.
+
+    As launch_ros does for ``parameters=[params_file, values]``: the file, then the values in a
+    params file of their own under the node's fully qualified name.
+    """
+    values = folder / f'{spec.fqn.strip("/").replace("/", "_")}.yaml'
+    values.write_text(yaml.safe_dump({spec.fqn: {'ros__parameters': spec.values}}))
+    ns = ['-r', f'__ns:=/{spec.namespace}'] if spec.namespace else []
+    return ros_command(spec.executable, '-r', f'__node:={spec.name}', *ns,
+                       '--params-file', str(params_file), '--params-file', str(values))
+
+
+def dds_command(kind: str, params_file: Path, name: Optional[str] = None) -> List[str]:
+    """Return the command of one node over Cyclone DDS, on loopback."""
+    cmd = [sys.executable, '-m', 'wpfcbf_ros', 'node', kind, '--transport', 'dds', '--params',
+           str(params_file), '--loopback']
+    return cmd + (['--name', name] if name else [])
+
+
+class FleetListener:
+    """An rclpy node that keeps ``/fleet/status`` and ``/fleet/events`` (and more, on demand)."""
+
+    def __init__(self, rclpy, name: str = 'fleet_listener') -> None:
+        from diagnostic_msgs.msg import DiagnosticStatus  # noqa: PLC0415
+        self.rclpy = rclpy
+        self.node = rclpy.create_node(name)
+        self.statuses: list = []
+        self.events: list = []
+        self.node.create_subscription(DiagnosticStatus, '/fleet/status', self.statuses.append,
+                                      10)
+        self.node.create_subscription(DiagnosticStatus, '/fleet/events', self.events.append, 10)
+
+    @property
+    def all_converged(self) -> bool:
+        """Return whether the supervisor has reported every robot converged."""
+        return any(dict((kv.key, kv.value) for kv in s.values).get('all_converged') == 'true'
+                   for s in self.statuses)
+
+    @property
+    def errors(self) -> list:
+        """Return the collision and wall events (level ERROR)."""
+        return [e for e in self.events if e.level == b'\x02']
+
+    def spin_until(self, predicate, timeout: float) -> bool:
+        """Spin until ``predicate()`` or ``timeout`` s."""
+        end = time.monotonic() + timeout
+        while time.monotonic() < end and not predicate():
+            self.rclpy.spin_once(self.node, timeout_sec=0.05)
+        return bool(predicate())
+
+    def close(self) -> None:
+        """Destroy the node."""
+        self.node.destroy_node()

@@ -1,0 +1,164 @@
+# Copyright 2026 The wpfcbf_ros authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The ROS 2 executables as real processes under rclpy: exit codes, fatal logs, signals, types.
+
+Every process runs on loopback in the test's own domain (conftest.py) and is stopped by PID.
+"""
+
+import itertools
+import math
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+from pathlib import Path
+
+import pytest
+
+from ros_support import catches_sigterm, Processes, require_rclpy, ros_command, wait_for
+
+rclpy = require_rclpy()
+from nav_msgs.msg import Odometry  # noqa: E402
+
+CONFIG = Path(__file__).resolve().parents[1] / 'config' / 'case_study.yaml'
+ROBOT_1 = ['-r', '__ns:=/robot_1', '--params-file', str(CONFIG)]
+
+
+@pytest.fixture
+def procs(tmp_path):
+    p = Processes(tmp_path / 'logs')
+    yield p
+    p.kill_all()
+
+
+def _file(tmp_path, text, name='p.yaml'):
+    path = tmp_path / name
+    path.write_text(textwrap.dedent(text))
+    return str(path)
+
+
+BAD_FILES = {
+    'integer for a double': ('controller', '/**/controller:\n  ros__parameters:\n'
+                                           '    fcbf.gamma: 1\n', 'fcbf.gamma'),
+    'out of range': ('controller', '/**/controller:\n  ros__parameters:\n    fcbf.rho: 1.5\n',
+                     'fcbf.rho'),
+    'unknown key in /**/controller': ('controller', '/**/controller:\n  ros__parameters:\n'
+                                                    '    fcbf.gama: 2.0\n', 'fcbf.gama'),
+    'unknown key in /**': ('controller', '/**:\n  ros__parameters:\n    gama: 2.0\n', 'gama'),
+    'another node\'s key in a named block': ('controller', '/robot_1/controller:\n'
+                                                            '  ros__parameters:\n'
+                                                            '    robots: [a]\n', 'robots'),
+    'supervisor: integer for a double': ('supervisor', '/supervisor:\n  ros__parameters:\n'
+                                                       '    beta: 2\n', 'beta'),
+    'simulator: bad pose count': ('unicycle_sim', '/unicycle_sim:\n  ros__parameters:\n'
+                                                  '    initial_poses: [0.0, 0.0]\n',
+                                  'initial_poses'),
+    'not YAML': ('controller', '/**:\n  ros__parameters:\n    a: [1, 2\n', 'params file'),
+}
+
+
+@pytest.mark.parametrize('case', list(BAD_FILES))
+def test_a_bad_parameter_file_is_a_fatal_log_and_exit_code_1(tmp_path, procs, case):
+    executable, text, name = BAD_FILES[case]
+    bad = _file(tmp_path, text)
+    base = ROBOT_1 if executable == 'controller' else ['--params-file', str(CONFIG)]
+    procs.start('node', ros_command(executable, *base, '--params-file', bad))
+    assert procs.wait('node', 60) == 1
+    log = procs.log('node')
+    assert 'Traceback' not in log, log
+    fatal = [line for line in log.splitlines() if 'FATAL' in line]
+    assert fatal and name in fatal[0], log
+
+
+def _burn():
+    return subprocess.Popen([sys.executable, '-c', 'while True: pass'])
+
+
+def test_sigint_and_sigterm_exit_0_in_every_state_under_cpu_load(tmp_path, procs):
+    """
+    Signals during imports, rclpy.init, declaration, spinning and solving: always exit 0.
+
+    Each state is reached from an event seen from outside: the entry point's handler (start-up),
+    or the node's first log line (spinning, with the simulator running, so solving too).
+    """
+    burners = [_burn()]
+    up = 'FCBF controller for robot_1'
+    states = [('starting', 0.0), ('starting', 0.3), ('starting', 0.8), ('spinning', 0.0),
+              ('spinning', 0.2), ('spinning', 0.7), ('spinning', 1.5)]
+    try:
+        procs.start('sim', ros_command('unicycle_sim', '--params-file', str(CONFIG)))
+        failures = []
+        for k, ((state, delay), sig) in enumerate(zip(states, itertools.cycle(
+                (signal.SIGINT, signal.SIGTERM)), strict=False)):
+            key = f'controller_{k}'
+            pid = procs.start(key, ros_command('controller', *ROBOT_1)).pid
+            # From the entry point on (the interpreter's own start-up is out of our hands).
+            assert wait_for(lambda p=pid: catches_sigterm(p), 30, step=0.002)
+            if state == 'spinning':
+                assert wait_for(lambda key=key: up in procs.log(key), 60, step=0.01), \
+                    procs.log(key)
+            time.sleep(delay)
+            try:
+                code = procs.signal(key, sig, timeout=20)
+            except subprocess.TimeoutExpired:
+                code = None
+            log = procs.log(key)
+            if code != 0 or 'Traceback' in log:
+                failures.append((state, delay, signal.Signals(sig).name, code, log[-2000:]))
+        assert procs.signal('sim', signal.SIGTERM) == 0
+        assert 'Traceback' not in procs.log('sim')
+        assert not failures, failures
+    finally:
+        for b in burners:
+            b.kill()
+            b.wait()
+
+
+def test_a_cmd_vel_type_mismatch_is_logged(tmp_path, procs):
+    stamped = ['-p', 'cmd_vel_stamped:=true']
+    procs.start('sim', ros_command('unicycle_sim', '--params-file', str(CONFIG), *stamped))
+    procs.start('controller', ros_command('controller', *ROBOT_1))
+    expected = 'uses geometry_msgs/msg/Twist, this node geometry_msgs/msg/TwistStamped'
+    assert wait_for(lambda: expected in procs.log('sim'), 30), procs.log('sim')
+    assert wait_for(lambda: 'uses geometry_msgs/msg/TwistStamped, this node '
+                            'geometry_msgs/msg/Twist' in procs.log('controller'), 30)
+    assert procs.signal('controller') == 0 and procs.signal('sim') == 0
+
+
+def test_cmd_vel_stamped_from_the_command_line_moves_the_robot(tmp_path, procs):
+    stamped = ['-p', 'cmd_vel_stamped:=true']
+    procs.start('sim', ros_command('unicycle_sim', '--params-file', str(CONFIG), *stamped))
+    procs.start('controller', ros_command('controller', *ROBOT_1, *stamped))
+    rclpy.init()
+    try:
+        node = rclpy.create_node('listener')
+        poses = []
+        node.create_subscription(Odometry, '/robot_1/odom', poses.append, 10)
+        end = time.monotonic() + 40.0
+
+        def moved():
+            return len(poses) > 1 and math.hypot(
+                poses[-1].pose.pose.position.x - poses[0].pose.pose.position.x,
+                poses[-1].pose.pose.position.y - poses[0].pose.pose.position.y) > 0.05
+        while time.monotonic() < end and not moved():
+            rclpy.spin_once(node, timeout_sec=0.1)
+        assert moved(), procs.log('controller')
+        node.destroy_node()
+    finally:
+        rclpy.try_shutdown()
+    assert 'cannot talk' not in procs.log('sim') + procs.log('controller')
+    assert procs.signal('controller') == 0 and procs.signal('sim') == 0

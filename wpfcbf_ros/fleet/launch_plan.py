@@ -1,0 +1,101 @@
+# Copyright 2026 The wpfcbf_ros authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The nodes of a fleet, without ROS: what ``case_study.launch.py`` starts, and with what.
+
+One list serves every way of running a fleet. The launch file maps each :class:`NodeLaunch` to a
+``launch_ros.actions.Node`` (``parameters=[params_file, values]``), the rclpy fleet test to a
+process with ``--ros-args`` and a node-named parameter file (what launch_ros makes of a dict),
+and :func:`wpfcbf_ros.fleet.config.load_fleet_config` to the same resolution in process and over
+DDS.
+"""
+
+from dataclasses import dataclass
+from typing import Any, Dict, List, Optional
+
+from wpfcbf_ros.errors import ParameterError
+from wpfcbf_ros.params.schema import SIMULATOR
+from wpfcbf_ros.params.yaml_file import node_overrides, ParameterFile
+
+__all__ = ['SIMULATOR_FQN', 'SUPERVISOR_FQN', 'NodeLaunch', 'controller_fqn', 'fleet_nodes']
+
+SIMULATOR_FQN = '/unicycle_sim'
+SUPERVISOR_FQN = '/supervisor'
+
+
+def controller_fqn(robot: str) -> str:
+    """Return the fully qualified name of ``robot``'s controller node."""
+    return f'/{robot}/controller'
+
+
+@dataclass(frozen=True)
+class NodeLaunch:
+    """One node of the fleet: its executable, name, namespace and per-node parameter values."""
+
+    executable: str
+    name: str
+    namespace: str
+    #: Values given to this node over the parameter file (a launch_ros dict parameter).
+    values: Dict[str, Any]
+
+    @property
+    def fqn(self) -> str:
+        """Return the node's fully qualified name."""
+        return f'/{self.namespace}/{self.name}' if self.namespace else f'/{self.name}'
+
+    def parameter_block(self) -> ParameterFile:
+        """Return :attr:`values` as the node-named block launch_ros writes for a dict."""
+        return {self.fqn: dict(self.values)}
+
+
+def fleet_nodes(blocks: ParameterFile, source: str, robots: Optional[int] = None,
+                shutdown_on_converged: Optional[bool] = None,
+                use_sim_time: bool = True) -> List[NodeLaunch]:
+    """
+    Return the simulator, one controller per robot and the supervisor of a fleet file.
+
+    Robot names and initial poses are the simulator's ``robots`` and ``initial_poses``;
+    ``robots`` keeps the first N. Each controller is ``/<robot>/controller`` with ``robot_name``
+    and ``neighbours`` (every other robot started); controllers and supervisor run on the
+    simulator's ``/clock`` when ``use_sim_time``.
+
+    Raises
+    ------
+    ParameterError
+        The file lists no robot, or ``robots`` is out of range.
+
+    """
+    sim = node_overrides(blocks, SIMULATOR_FQN, SIMULATOR, source)
+    names = list(sim.get('robots', ()))
+    if not names:
+        raise ParameterError('robots', f'expected at least one robot in {source}')
+    if robots is not None:
+        if not 1 <= robots <= len(names):
+            raise ParameterError('robots', f'expected 1 to {len(names)} robots for {source}, '
+                                           f'got {robots}')
+        names = names[:robots]
+    poses = list(sim.get('initial_poses', ()))[:3 * len(names)]
+    supervisor: Dict[str, Any] = {'robots': names, 'use_sim_time': use_sim_time}
+    if shutdown_on_converged is not None:
+        supervisor['shutdown_on_converged'] = shutdown_on_converged
+    return [
+        NodeLaunch('unicycle_sim', 'unicycle_sim', '',
+                   {'robots': names, 'initial_poses': poses}),
+        *(NodeLaunch('controller', 'controller', name,
+                     {'robot_name': name, 'neighbours': [n for n in names if n != name],
+                      'use_sim_time': use_sim_time})
+          for name in names),
+        NodeLaunch('supervisor', 'supervisor', '', supervisor),
+    ]

@@ -1,0 +1,57 @@
+# Copyright 2026 The wpfcbf_ros authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The console scripts ``controller``, ``unicycle_sim`` and ``supervisor``, for ``ros2 run``.
+
+Each installs the stop handlers first and only then imports its node module (rclpy, numpy and
+the solvers take about a second to import), so a signal at any point of start-up ends the
+process with exit code 0.
+"""
+
+import importlib
+
+from wpfcbf_ros.ros import stop
+
+__all__ = ['EXECUTABLES', 'controller', 'run_executable', 'supervisor', 'unicycle_sim']
+
+#: Executable -> the module whose ``main`` runs it.
+EXECUTABLES = {
+    'controller': 'wpfcbf_ros.ros.controller_node',
+    'unicycle_sim': 'wpfcbf_ros.ros.unicycle_sim_node',
+    'supervisor': 'wpfcbf_ros.ros.supervisor_node',
+}
+
+
+def run_executable(name: str) -> None:
+    """Run executable ``name`` with the process's arguments."""
+    stop.install()
+    module = importlib.import_module(EXECUTABLES[name])
+    if not stop.requested():
+        module.main()
+
+
+def controller() -> None:
+    """Run the controller node."""
+    run_executable('controller')
+
+
+def unicycle_sim() -> None:
+    """Run the simulator node."""
+    run_executable('unicycle_sim')
+
+
+def supervisor() -> None:
+    """Run the supervisor node."""
+    run_executable('supervisor')
