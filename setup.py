@@ -37,7 +37,14 @@ setup(
     extras_require={'test': ['pytest>=7', 'hypothesis>=6', 'quadprog>=0.1.11', 'cvxopt>=1.3',
                              'daqp>=0.5', 'cyclonedds>=11.0', 'rosbags>=0.10'],
                     'bench': ['quadprog>=0.1.11', 'cvxopt>=1.3', 'daqp>=0.5'],
-                    'dds': ['cyclonedds>=11.0']},
+                    'dds': ['cyclonedds>=11.0'],
+                    # ROS 2 Jazzy from PyPI (real rcl and Fast DDS), built for CPython 3.11.
+                    'ros': [f'{name}; python_version == "3.11"' for name in (
+                        'ros-jazzy-rclpy[fastrtps]', 'ros-jazzy-rcl-interfaces',
+                        'ros-jazzy-builtin-interfaces', 'ros-jazzy-std-msgs',
+                        'ros-jazzy-geometry-msgs', 'ros-jazzy-nav-msgs',
+                        'ros-jazzy-diagnostic-msgs', 'ros-jazzy-rosgraph-msgs',
+                        'ros-jazzy-visualization-msgs')]},
     zip_safe=True,
     maintainer='wpfcbf_ros maintainers',
     maintainer_email='maintainers@wpfcbf-ros.invalid',

@@ -22,8 +22,6 @@ import sys
 import time
 from typing import Dict, List, Optional, Sequence
 
-import yaml
-
 from ament_support import skip_or_fail
 
 #: The command that starts one of the package's ROS 2 executables, as its console script does.
@@ -118,17 +116,8 @@ def wait_for(predicate, timeout: float, step: float = 0.1) -> bool:
 
 
 def launch_command(spec, params_file: Path, folder: Path) -> List[str]:
-    """
-    Return the command that starts a :class:`~wpfcbf_ros.fleet.launch_plan.NodeLaunch`.
-
-    As launch_ros does for ``parameters=[params_file, values]``: the file, then the values in a
-    params file of their own under the node's fully qualified name.
-    """
-    values = folder / f'{spec.fqn.strip("/").replace("/", "_")}.yaml'
-    values.write_text(yaml.safe_dump({spec.fqn: {'ros__parameters': spec.values}}))
-    ns = ['-r', f'__ns:=/{spec.namespace}'] if spec.namespace else []
-    return ros_command(spec.executable, '-r', f'__node:={spec.name}', *ns,
-                       '--params-file', str(params_file), '--params-file', str(values))
+    """Return the command of a fleet node as launch_ros starts it (``NodeLaunch.command``)."""
+    return spec.command(params_file, folder)
 
 
 def dds_command(kind: str, params_file: Path, name: Optional[str] = None) -> List[str]:

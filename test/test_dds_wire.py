@@ -33,14 +33,14 @@ typesys = require('rosbags.typesys')
 ros = require('wpfcbf_ros.dds.ros_types')
 channels = require('wpfcbf_ros.dds.channels')
 
-from wpfcbf_ros.nodes.messages import (ControllerStatus, FleetEvents, FleetStatus,  # noqa: E402
+from wpfcbf_ros.nodes.messages import (Clock, ControllerStatus, FleetEvents, FleetStatus,  # noqa: E402
                                        Odometry, ParameterChange, Velocity)
 
 STORE = typesys.get_typestore(typesys.Stores.ROS2_JAZZY)
 TYPES = [ros.Time, ros.Header, ros.Point, ros.Quaternion, ros.Pose, ros.PoseWithCovariance,
          ros.Vector3, ros.Twist, ros.TwistStamped, ros.TwistWithCovariance, ros.Odometry,
          ros.KeyValue, ros.DiagnosticStatus, ros.ParameterValue, ros.Parameter,
-         ros.ParameterEvent]
+         ros.ParameterEvent, ros.Clock]
 NUMPY = {'float64': np.float64, 'int64': np.int64, 'uint8': np.uint8, 'byte': np.uint8,
          'bool': np.bool_, 'int32': np.int32, 'uint32': np.uint32}
 
@@ -138,7 +138,9 @@ LOGIC_MESSAGES = [
                                   ('robot_2',))),
     ('/robot_1/controller/parameter_requests',
      ParameterChange(4.0, (('stage', 'stage1'), ('barrier.mu1', 1.0), ('barrier.mu2', 0.5),
-                           ('deadlock.resolution', False), ('barrier.p', 4)))),
+                           ('deadlock.resolution', False), ('barrier.p', 4)),
+                     '/robot_1/controller')),
+    ('/clock', Clock(12.5)),
 ]
 
 

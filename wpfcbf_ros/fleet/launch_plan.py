@@ -23,7 +23,11 @@ DDS.
 """
 
 from dataclasses import dataclass
+from pathlib import Path
+import sys
 from typing import Any, Dict, List, Optional
+
+import yaml
 
 from wpfcbf_ros.errors import ParameterError
 from wpfcbf_ros.params.schema import SIMULATOR
@@ -58,6 +62,20 @@ class NodeLaunch:
     def parameter_block(self) -> ParameterFile:
         """Return :attr:`values` as the node-named block launch_ros writes for a dict."""
         return {self.fqn: dict(self.values)}
+
+    def command(self, params_file: Path, folder: Path) -> List[str]:
+        """
+        Return the command line that starts this node as ``launch_ros`` would.
+
+        ``parameters=[params_file, values]`` becomes ``--params-file params_file`` and a params
+        file of the values under the node's name, written into ``folder``.
+        """
+        values = Path(folder) / f'{self.fqn.strip("/").replace("/", "_")}.params.yaml'
+        values.write_text(yaml.safe_dump({self.fqn: {'ros__parameters': dict(self.values)}}))
+        ns = ['-r', f'__ns:=/{self.namespace}'] if self.namespace else []
+        return [sys.executable, '-m', 'wpfcbf_ros.ros', self.executable, '--ros-args',
+                '-r', f'__node:={self.name}', *ns, '--params-file', str(params_file),
+                '--params-file', str(values)]
 
 
 def fleet_nodes(blocks: ParameterFile, source: str, robots: Optional[int] = None,
