@@ -12,10 +12,17 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""The per-robot QP controller: constraint rows, OSQP ladder and the controller itself."""
+"""
+The per-robot QP controller: constraint rows, the QP ladder and the controller itself.
+
+:class:`FcbfQp` (the OSQP backend) is imported on first use, so that importing the package and
+running ``qp.solver: exact`` need no osqp.
+"""
+
+from typing import Any
 
 from wpfcbf_ros.control.controller import barrier_from_parameters, ControlResult, FcbfController
-from wpfcbf_ros.control.qp import FcbfQp, QpSolution, STATUSES
+from wpfcbf_ros.control.ladder import QpSolution, STATUSES
 
 __all__ = [
            'STATUSES',
@@ -25,3 +32,12 @@ __all__ = [
            'QpSolution',
            'barrier_from_parameters',
 ]
+
+
+def __getattr__(name: str) -> Any:
+    """Import :class:`FcbfQp` (and with it osqp) only when it is asked for."""
+    if name == 'FcbfQp':
+        from wpfcbf_ros.control.qp import FcbfQp  # noqa: PLC0415
+
+        return FcbfQp
+    raise AttributeError(f'module {__name__!r} has no attribute {name!r}')

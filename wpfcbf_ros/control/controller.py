@@ -24,7 +24,7 @@ import numpy as np
 from wpfcbf_ros.control.deadlock import (activation_reach, choose_senses, DETOUR,
                                          detour_commands, STATES, StallDetector)
 from wpfcbf_ros.control.exact_qp import ExactQp, stack_rows
-from wpfcbf_ros.control.qp import FcbfQp, QpSolution, ROW_TOLERANCE
+from wpfcbf_ros.control.ladder import QpSolution, ROW_TOLERANCE
 from wpfcbf_ros.control.rows import actuator_rows, fcbf_row, nid_matrix, safety_rows, wall_rows
 from wpfcbf_ros.core.barrier import WeightedPolarBarrier
 from wpfcbf_ros.params.schema import CONTROLLER
@@ -89,6 +89,17 @@ def barrier_from_parameters(params: Mapping[str, Any]) -> WeightedPolarBarrier:
                                 mu1=params['barrier.mu1'], mu2=params['barrier.mu2'])
 
 
+def _osqp_backend(neighbours: int):
+    """
+    Return the OSQP backend (``qp.solver: osqp``).
+
+    Imported here, not at the top: with ``qp.solver: exact`` the controller needs no osqp.
+    """
+    from wpfcbf_ros.control.qp import FcbfQp  # noqa: PLC0415
+
+    return FcbfQp(capacity=max(4, neighbours))
+
+
 class FcbfController:
     """
     Decentralised QP controller of one robot.
@@ -137,7 +148,7 @@ class FcbfController:
             self._detector = StallDetector(1, p)
         if self._qp is None or p['qp.solver'] != self._params['qp.solver']:
             self._qp = ExactQp() if p['qp.solver'] == 'exact' else \
-                FcbfQp(capacity=max(4, len(p['neighbours'])))
+                _osqp_backend(len(p['neighbours']))
         self._barrier = barrier_from_parameters(p)
         self._actuators = actuator_rows(p['actuator.model'], p['actuator.max_linear_speed'],
                                         p['actuator.base_length'],

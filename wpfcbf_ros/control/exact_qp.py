@@ -18,8 +18,10 @@ The per-robot QP solved exactly (``qp.solver: exact``): the same ladder as :clas
 The command has two unknowns, so the all-hard rung is solved by active-set enumeration
 (:func:`~wpfcbf_ros.control.exact2d.min_norm_2d`) and the FCBF-relaxed rung by the same after a
 change of variables (:func:`~wpfcbf_ros.control.exact2d.min_penalised_2d`). The rare
-safety-relaxed rung (robots already closer than the safety distance) has a third unknown shared
-by the safety rows and is handed to OSQP.
+safety-relaxed rung (robots already closer than the safety distance) has two more unknowns, the
+FCBF slack and the slack shared by the safety rows: in ``z = (v, omega, sqrt(w_f) delta_f,
+sqrt(w_s) delta_s)`` it is a minimum-norm problem in four unknowns, solved by the active-set
+enumeration of :func:`~wpfcbf_ros.control.exact_nd.min_norm_nd`. No rung needs OSQP.
 """
 
 from typing import Optional, Tuple
@@ -27,9 +29,11 @@ from typing import Optional, Tuple
 import numpy as np
 
 from wpfcbf_ros.control.exact2d import min_norm_2d, min_penalised_2d
-from wpfcbf_ros.control.qp import FCBF_WEIGHT, FcbfQp, QpSolution, Rows
+from wpfcbf_ros.control.exact_nd import min_norm_nd
+from wpfcbf_ros.control.ladder import (FCBF_WEIGHT, named_solution, QpSolution, Rows,
+                                       SAFETY_WEIGHT)
 
-__all__ = ['ExactQp', 'stack_rows']
+__all__ = ['ExactQp', 'safety_relaxed', 'stack_rows']
 
 
 def stack_rows(safety: Rows, walls: Optional[Rows],
@@ -44,12 +48,39 @@ def stack_rows(safety: Rows, walls: Optional[Rows],
     return np.concatenate(parts), np.concatenate(rhs)
 
 
+def safety_relaxed(a: np.ndarray, b: float, g: np.ndarray, h: np.ndarray, n_safety: int,
+                   fcbf_weight: float = FCBF_WEIGHT,
+                   safety_weight: float = SAFETY_WEIGHT) -> QpSolution:
+    """
+    Solve the safety-relaxed rung exactly; ``stopped`` if even it is infeasible.
+
+    ``min |u|^2 + w_f delta_f^2 + w_s delta_s^2`` subject to ``a u + delta_f >= b``, the first
+    ``n_safety`` rows of ``g u >= h`` relaxed by the one slack ``delta_s``, the other rows (walls,
+    actuators) hard, and ``delta_f, delta_s >= 0`` (SPEC §3, rung 3 of :mod:`.qp`).
+    """
+    m = len(h)
+    rows = np.zeros((m + 3, 4))
+    rows[0, :2], rows[0, 2] = a, 1.0
+    rows[1:m + 1, :2] = g
+    rows[1:n_safety + 1, 3] = 1.0
+    rows[m + 1, 2] = rows[m + 2, 3] = 1.0
+    rhs = np.concatenate(([b], h, [0.0, 0.0]))
+    scale = np.array([1.0, 1.0, fcbf_weight ** -0.5, safety_weight ** -0.5])
+    z = min_norm_nd(rows * scale, rhs)
+    if z is None:
+        return QpSolution(np.zeros(2), 'stopped', 0.0, 0.0, 0)
+    u = z[:2]
+    safety_slack = np.max(h[:n_safety] - g[:n_safety] @ u, initial=0.0)
+    return named_solution(u, b - float(a @ u), float(safety_slack))
+
+
 class ExactQp:
     """One robot's QP by enumeration; the interface of :class:`FcbfQp`."""
 
-    def __init__(self, fcbf_weight: float = FCBF_WEIGHT) -> None:
+    def __init__(self, fcbf_weight: float = FCBF_WEIGHT,
+                 safety_weight: float = SAFETY_WEIGHT) -> None:
         self._weight = fcbf_weight
-        self._fallback: Optional[FcbfQp] = None
+        self._safety_weight = safety_weight
 
     def solve(self, fcbf: Tuple[np.ndarray, float], safety: Rows, walls: Optional[Rows],
               actuators: Tuple[np.ndarray, np.ndarray, np.ndarray]) -> QpSolution:
@@ -62,6 +93,4 @@ class ExactQp:
         u = min_penalised_2d(a, b, self._weight, g, h)
         if u is not None:
             return QpSolution(u, 'fcbf_relaxed', max(0.0, b - float(a @ u)), 0.0, 0)
-        if self._fallback is None:
-            self._fallback = FcbfQp(capacity=max(4, len(safety[1])))
-        return self._fallback.solve(fcbf, safety, walls, actuators)
+        return safety_relaxed(a, b, g, h, len(safety[1]), self._weight, self._safety_weight)

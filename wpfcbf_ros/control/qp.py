@@ -32,42 +32,21 @@ cleanly (solved and polished), its answer is repaired by the exact two-unknown s
 :mod:`wpfcbf_ros.control.exact2d`, so an ``optimal`` answer is the true optimum.
 """
 
-from typing import NamedTuple, Optional, Tuple
+from typing import Optional, Tuple
 
 import numpy as np
 import osqp
 from scipy import sparse
 
 from wpfcbf_ros.control.exact2d import min_norm_2d, one_sided
+from wpfcbf_ros.control.ladder import (FCBF_WEIGHT, named_solution, QpSolution, ROW_TOLERANCE,
+                                       Rows, SAFETY_WEIGHT, STATUSES)
 
 __all__ = ['FCBF_WEIGHT', 'ROW_TOLERANCE', 'SAFETY_WEIGHT', 'STATUSES', 'FcbfQp', 'QpSolution']
-
-#: Statuses of an answer, from best to worst.
-STATUSES = ('optimal', 'fcbf_relaxed', 'safety_relaxed', 'stopped')
-
-#: Hard rows hold to this absolute tolerance in every accepted answer.
-ROW_TOLERANCE = 1e-6
-
-#: Penalties of the FCBF slack and of the (much heavier) safety slack.
-FCBF_WEIGHT = 1e4
-SAFETY_WEIGHT = 1e8
 
 #: OSQP statuses whose iterate may still be usable: it is kept only if its rows verify.
 _USABLE = (osqp.SolverStatus.OSQP_SOLVED, osqp.SolverStatus.OSQP_SOLVED_INACCURATE,
            osqp.SolverStatus.OSQP_MAX_ITER_REACHED)
-
-Rows = Tuple[np.ndarray, np.ndarray]
-
-
-class QpSolution(NamedTuple):
-    """An answer of the QP: command, status, slacks and solver iterations."""
-
-    u: np.ndarray
-    status: str
-    fcbf_slack: float
-    safety_slack: float
-    iterations: int
-
 
 class FcbfQp:
     """
@@ -183,21 +162,8 @@ class FcbfQp:
 
     @staticmethod
     def _solution(z: np.ndarray, iterations: int) -> QpSolution:
-        """
-        Name the answer by the slacks it uses.
-
-        A relaxed problem whose optimum has zero slack is feasible for the harder problem, and
-        its optimum there too, so the status says what was relaxed, not which rung ran.
-        """
-        fcbf_slack = max(0.0, float(z[2]))
-        safety_slack = max(0.0, float(z[3]))
-        if safety_slack > ROW_TOLERANCE:
-            status = 'safety_relaxed'
-        elif fcbf_slack > ROW_TOLERANCE:
-            status = 'fcbf_relaxed'
-        else:
-            status = 'optimal'
-        return QpSolution(z[:2], status, fcbf_slack, safety_slack, iterations)
+        """Name the answer by the slacks it uses (:func:`~.ladder.named_solution`)."""
+        return named_solution(z[:2], z[2], z[3], iterations)
 
     def _exact_hard_solution(self) -> Optional[np.ndarray]:
         """Exact optimum of the all-hard rung (slacks zero), or None if it is infeasible."""

@@ -20,12 +20,12 @@ Given all poses, :class:`FleetController` computes what one :class:`FcbfControll
 call (each with its own Algorithm 1 weights), neighbours within ``safety.neighbour_radius`` from
 a k-d tree (no all-pairs loop), every robot's rows in padded arrays, and the ladder solved by
 the batched enumerations of :mod:`wpfcbf_ros.control.exact2d`. The rare safety-relaxed rung is
-solved robot by robot with OSQP. Used for large fleets, benchmarks and campaigns; the ROS nodes
-stay decentralised.
+solved robot by robot by the exact enumeration in four unknowns, without OSQP. Used for large
+fleets, benchmarks and campaigns; the ROS nodes stay decentralised.
 """
 
 from dataclasses import dataclass
-from typing import Any, Dict, Mapping, Optional
+from typing import Any, Mapping, Optional
 
 import numpy as np
 from scipy.spatial import cKDTree
@@ -34,7 +34,8 @@ from wpfcbf_ros.control.controller import barrier_from_parameters
 from wpfcbf_ros.control.deadlock import (activation_reach, choose_senses, DETOUR,
                                          detour_commands, STATES, StallDetector)
 from wpfcbf_ros.control.exact2d import min_norm_2d_batch, min_penalised_2d_batch
-from wpfcbf_ros.control.qp import FCBF_WEIGHT, FcbfQp, ROW_TOLERANCE, STATUSES
+from wpfcbf_ros.control.exact_qp import ExactQp
+from wpfcbf_ros.control.ladder import FCBF_WEIGHT, ROW_TOLERANCE, STATUSES
 from wpfcbf_ros.control.rows import actuator_rows, WALL_NORMALS
 from wpfcbf_ros.params.schema import CONTROLLER
 from wpfcbf_ros.params.validate import validate_parameters
@@ -101,7 +102,7 @@ class FleetController:
         else:
             vmax, wmax = upper
             self._support = lambda a: vmax * np.abs(a[:, 0]) + wmax * np.abs(a[:, 1])
-        self._fallback: Dict[int, FcbfQp] = {}
+        self._fallback = ExactQp()
         self._detector: Optional[StallDetector] = None
 
     def _neighbour_rows(self, r: np.ndarray, phi: np.ndarray, finite: np.ndarray):
@@ -214,8 +215,7 @@ class FleetController:
             status[hit] = 1
             slack[hit] = np.maximum(0.0, b[hit] - np.einsum('nd,nd->n', lie[hit], u[hit]))
             for k in rest[~ok1]:
-                u[k], status[k], slack[k] = self._safety_relaxed(int(ids[k]), g[k], h[k],
-                                                                 counts[ids[k]])
+                u[k], status[k], slack[k] = self._safety_relaxed(g[k], h[k], counts[ids[k]])
         out_u = np.zeros((n, 2))
         out_u[ids] = u
         out_status = np.full(n, 3, dtype=np.int8)
@@ -239,13 +239,12 @@ class FleetController:
             grad[started], self._detector.sense[starting], self.params['deadlock.outward'],
             np.searchsorted(starting, src[near]), diff[near] / np.sqrt(squared[near])[:, None])
 
-    def _safety_relaxed(self, robot: int, g: np.ndarray, h: np.ndarray, count: int):
-        """Rung 3 for one robot with OSQP (rows already built): command, status, slack."""
+    def _safety_relaxed(self, g: np.ndarray, h: np.ndarray, count: int):
+        """Rung 3 for one robot, exactly (rows already built): command, status, slack."""
         width = g.shape[0] - 1 - 4 - (4 if self.params['arena.enabled'] else 0)
         safety = (g[1:1 + count], h[1:1 + count])
         walls = (g[1 + width:5 + width], h[1 + width:5 + width]) \
             if self.params['arena.enabled'] else None
         act = self._actuator_g[:2], self._actuator_h[:2], -self._actuator_h[2:]
-        qp = self._fallback.setdefault(robot, FcbfQp(capacity=max(4, count)))
-        sol = qp.solve((g[0], h[0]), safety, walls, act)
+        sol = self._fallback.solve((g[0], h[0]), safety, walls, act)
         return sol.u, STATUSES.index(sol.status), sol.fcbf_slack
