@@ -18,7 +18,7 @@ import argparse
 import sys
 from typing import List, Optional
 
-from wpfcbf_ros.cli import bench, campaign, case_study, fleet, node
+from wpfcbf_ros.cli import bench, campaign, case_study, fleet, node, robotarium
 from wpfcbf_ros.cli.dds_support import MissingDependencyError
 from wpfcbf_ros.errors import ParameterError
 
@@ -31,6 +31,7 @@ SUBCOMMANDS = (
     ('campaign', campaign, 'run random layouts headless'),
     ('node', node, 'run one node as its own process (over DDS)'),
     ('fleet', fleet, 'run a fleet, one process per node over DDS'),
+    ('robotarium', robotarium, 'export a Robotarium submission folder, or run one in rps'),
 )
 
 
