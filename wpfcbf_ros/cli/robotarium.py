@@ -70,9 +70,8 @@ def export_main(args: argparse.Namespace) -> int:
     reach = p['safety.distance'] - 2.0 * p['nid.l']
     if reach <= ROBOTARIUM.robot_diameter:
         print(f'note: safety.distance - 2 nid.l = {reach:.3g} m does not by itself keep robot '
-              f'centres more than {ROBOTARIUM.robot_diameter} m apart (the Robotarium\'s '
-              'collision rule); run it locally: wpfcbf robotarium run '
-              f'{args.out}')
+              f'centres more than {ROBOTARIUM.robot_diameter} m apart (the collision rule of '
+              f'the Robotarium); check it with: wpfcbf robotarium run {args.out}')
     return 0
 
 

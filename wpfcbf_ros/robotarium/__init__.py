@@ -21,7 +21,7 @@ generated from this package's own source, the parameters as Python literals, a R
 recording into our metrics and figure.
 """
 
-from wpfcbf_ros.robotarium.export import (export_submission, ExportError, exported_modules,
+from wpfcbf_ros.robotarium.export import (export_submission, exported_modules, ExportError,
                                           rewrite_module, robotarium_checks)
 from wpfcbf_ros.robotarium.limits import ROBOTARIUM
 

@@ -59,12 +59,15 @@ class Guard(importlib.abc.MetaPathFinder):
                               f'and {", ".join(OFFERED)}', name=fullname)
 
     def _from_folder(self) -> bool:
-        """Return whether the import statement being run is in one of the folder's files."""
+        """Return whether the import being run comes from one of the folder's files."""
+        machinery = Path(importlib.abc.__file__).resolve().parent
         frame = sys._getframe(2)
         while frame is not None:
             name = frame.f_code.co_filename
-            if not name.startswith('<frozen') and name != __file__:
-                return Path(name).resolve().parent == self.folder
+            if not name.startswith('<') and name != __file__:
+                where = Path(name).resolve().parent
+                if where != machinery:           # importlib.import_module & co. are skipped
+                    return where == self.folder
             frame = frame.f_back
         return False
 
