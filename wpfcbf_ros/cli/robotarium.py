@@ -16,6 +16,7 @@
 
 import argparse
 from pathlib import Path
+import sys
 
 from wpfcbf_ros.errors import ParameterError
 from wpfcbf_ros.fleet.config import load_fleet_config
@@ -53,7 +54,7 @@ def main(args: argparse.Namespace) -> int:
     try:
         return args.action_main(args)
     except (ExportError, SubmissionError) as exc:
-        print(f'wpfcbf: error: {exc}')
+        print(f'wpfcbf: error: {exc}', file=sys.stderr)
         return 2
 
 

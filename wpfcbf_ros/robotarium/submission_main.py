@@ -73,8 +73,8 @@ class Recording:
         """Record one robot's step: the pose it used, its command and its statuses."""
         values = (t, pose[0], pose[1], pose[2], result.v, result.omega, result.upsilon,
                   result.phi_term, STAGES.index(stage), STATUSES.index(result.status))
-        for name, value in zip(self.FIELDS, values, strict=True):
-            self.columns[name].append(value)
+        for k, name in enumerate(self.FIELDS):          # no zip(strict=): Python < 3.10 too
+            self.columns[name].append(values[k])
         self.robot.append(robot)
 
     def write(self, path: str, algorithm: Algorithm1, weights: np.ndarray) -> None:
