@@ -207,6 +207,31 @@ def test_controller_logic_stops_on_stale_or_missing_odometry():
     assert (out[cmd_vel_topic('r')].v, out[cmd_vel_topic('r')].omega) == (0.0, 0.0)
 
 
+def test_the_odometry_trigger_commands_on_fresh_odometry_at_most_at_rate_hz():
+    ctl = ControllerLogic({'robot_name': 'r', 'control.trigger': 'odometry', 'rate_hz': 30.0,
+                           'odom_timeout': 0.5})
+    timer = ControllerLogic({'robot_name': 'r'})
+    assert dict(ctl.timer_callback(0.0))[cmd_vel_topic('r')].v == 0.0       # no odometry yet
+    first = dict(ctl.odom_callback(Odometry(0.0, 0.6, 0.5, 0.0), 1.0))
+    timer.odom_callback(Odometry(0.0, 0.6, 0.5, 0.0), 1.0)
+    assert first[cmd_vel_topic('r')] == dict(timer.timer_callback(1.0))[cmd_vel_topic('r')]
+    assert ctl.odom_callback(Odometry(0.0, 0.6, 0.5, 0.0), 1.01) == []      # sooner than 0.9/30
+    assert ctl.odom_callback(Odometry(0.0, 0.6, 0.5, 0.0), 1.033) != []     # the next dt
+    assert ctl.timer_callback(1.04) == []                  # fresh odometry: the timer waits
+    out = dict(ctl.timer_callback(1.6))                    # stale: the watchdog stops it
+    status = out[status_topic('r')]
+    assert status.qp_status == 'stopped' and 'stale' in status.reason
+    assert (out[cmd_vel_topic('r')].v, out[cmd_vel_topic('r')].omega) == (0.0, 0.0)
+
+
+def test_the_case_study_converges_under_the_odometry_trigger():
+    config = load_fleet_config(robots=3)
+    for params in config.controllers.values():
+        params['control.trigger'] = 'odometry'
+    metrics = fleet_metrics(run_fleet(config, 40.0))
+    assert metrics['fleet']['all_converged'] and metrics['fleet']['collisions'] == 0
+
+
 def test_controller_logic_rejects_bad_parameters_and_keeps_the_old_ones():
     ctl = ControllerLogic({'robot_name': 'r'})
     result = ctl.set_parameters({'barrier.mu2': 5.0, 'fcbf.rho': 1.5})

@@ -190,6 +190,25 @@ def test_controller_commands_from_odometry_and_stops_without(executor):
     assert all(math.isfinite(c.linear.x) and math.isfinite(c.angular.z) for c in commands)
 
 
+def test_the_odometry_trigger_commands_when_odometry_arrives(executor):
+    add(executor, ControllerNode(namespace='robot_1', parameter_overrides=[
+        Parameter('control.trigger', value='odometry'), Parameter('rate_hz', value=0.2)]))
+    helper = add(executor, rclpy.create_node('helper'))
+    commands = []
+    helper.create_subscription(Twist, '/robot_1/cmd_vel', commands.append, 10)
+    odom = helper.create_publisher(Odometry, '/robot_1/odom', 10)
+    msg = Odometry()
+    msg.pose.pose.position.x, msg.pose.pose.position.y = 1.0, -0.6
+    msg.pose.pose.orientation.w = 1.0
+
+    def moving():
+        odom.publish(msg)
+        return any(abs(c.linear.x) + abs(c.angular.z) > 1e-6 for c in commands)
+    start = time.monotonic()
+    assert spin_until(executor, moving, timeout=5.0)
+    assert time.monotonic() - start < 4.0          # not the 5 s timer: the odometry
+
+
 def test_simulator_publishes_odometry(executor):
     add(executor, UnicycleSimNode(parameter_overrides=[
         Parameter('robots', value=['robot_1']),

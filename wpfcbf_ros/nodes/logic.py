@@ -41,6 +41,9 @@ from wpfcbf_ros.params.validate import validate_parameters
 __all__ = ['ControllerLogic', 'Publication', 'SetResult', 'SimulatorLogic', 'SupervisorLogic']
 
 Publication = Tuple[str, Any]
+#: Under the odometry trigger, a compute waits at least this fraction of 1 / rate_hz after the
+#: last one (odometry every dt = 0.033 s must not be halved by a 30 Hz rate).
+TRIGGER_SLACK = 0.9
 Handler = Callable[..., List[Publication]]
 
 
@@ -64,6 +67,12 @@ class ControllerLogic:
     ``stopped``; a neighbour's last known pose is kept (the simulator stops robots that lose
     their commands, so the last pose is where it is). Parameter changes on the parameter topic
     are taken only when addressed to this node (``/<robot>/controller``).
+
+    With ``control.trigger: timer`` the command is computed at every tick of the ``rate_hz``
+    timer, from the latest odometry. With ``odometry`` it is computed as the robot's own odometry
+    arrives (at most at about ``rate_hz``: a message sooner than ``TRIGGER_SLACK / rate_hz``
+    after the last compute waits for the next), and the timer is only a watchdog: stale or
+    missing odometry still gives a zero command within ``odom_timeout``.
     """
 
     def __init__(self, params: Mapping[str, Any], strict: bool = False) -> None:
@@ -76,6 +85,7 @@ class ControllerLogic:
         self.fqn = controller_fqn(name)
         self._poses: Dict[str, Tuple[float, float, float]] = {}
         self._own_stamp = -math.inf
+        self._computed = -math.inf
         self.last_parameter_result = SetResult(True)
         #: Where the node reports what it rejects; a transport sets its logger here.
         self.log: Callable[[str], None] = _ignore
@@ -102,10 +112,13 @@ class ControllerLogic:
         return [(1.0 / self.params['rate_hz'], self.timer_callback)]
 
     def odom_callback(self, msg: Odometry, now: float) -> List[Publication]:
-        """Store this robot's pose and when it arrived."""
+        """Store this robot's pose and when it arrived; compute now under the odometry trigger."""
         self._poses[self.robot] = (msg.x, msg.y, msg.phi)
         self._own_stamp = now
-        return []
+        if self.params['control.trigger'] != 'odometry' or \
+                now - self._computed < TRIGGER_SLACK / self.params['rate_hz']:
+            return []
+        return self._compute(now)
 
     def _neighbour_callback(self, other: str) -> Handler:
         def callback(msg: Odometry, now: float) -> List[Publication]:
@@ -139,11 +152,22 @@ class ControllerLogic:
         return SetResult(True)
 
     def timer_callback(self, now: float) -> List[Publication]:
-        """Solve one step and publish the command and the status."""
+        """
+        Solve one step and publish the command and the status (trigger ``timer``).
+
+        Under the ``odometry`` trigger, only stop the robot when its odometry is stale.
+        """
         pose = self._poses.get(self.robot)
         if pose is None or now - self._own_stamp > self.params['odom_timeout']:
             return self.idle(now, 'no odometry yet' if pose is None else (
                 f'odometry stale ({now - self._own_stamp:.3f} s > odom_timeout)'))
+        if self.params['control.trigger'] == 'odometry':
+            return []
+        return self._compute(now)
+
+    def _compute(self, now: float) -> List[Publication]:
+        self._computed = now
+        pose = self._poses[self.robot]
         neighbours = [p for name, p in self._poses.items() if name != self.robot]
         res = self.controller.compute(pose, neighbours)
         return self._publish(now, res.v, res.omega, res.status, res.upsilon, res.lie_norm,

@@ -139,8 +139,8 @@ class ControllerNode(Node):
             self.get_logger().warning(f'rejected parameter request: {result.reason}')
 
     def odom_callback(self, msg: Odometry) -> None:
-        """Store this robot's odometry."""
-        self.logic.odom_callback(odometry_from_msg(msg), self.now())
+        """Store this robot's odometry; under ``control.trigger: odometry``, command now."""
+        self.send(self.logic.odom_callback(odometry_from_msg(msg), self.now()))
 
     def _neighbour(self, handler):
         def callback(msg: Odometry) -> None:
