@@ -23,6 +23,7 @@
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
+  <exec_depend>python3-tqdm</exec_depend>
   <!-- osqp (>= 1.0) has no rosdep key we can rely on: install it with `pip install osqp`. -->
 
   <test_depend>ament_copyright</test_depend>

@@ -15,14 +15,23 @@
 """``wpfcbf campaign``: random layouts run headless, to see how often the fleet arrives."""
 
 import argparse
+import csv
 import json
+import os
 from pathlib import Path
 import sys
+from typing import Any, Dict, List, Optional
 
+from wpfcbf_ros.cli.progress import progress_bar
 from wpfcbf_ros.fleet.campaign import run_campaign
 from wpfcbf_ros.fleet.config import load_fleet_config
+from wpfcbf_ros.fleet.sweep import parse_sweep, run_sweep, sweep_settings
 
 __all__ = ['add_arguments', 'main']
+
+#: Columns of the printed table and of ``sweep.csv``, after the swept parameters.
+SUMMARY_COLUMNS = ('layouts', 'arrived', 'median_s', 'p95_s', 'max_s', 'collisions', 'walls',
+                   'heading/bound')
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -36,35 +45,82 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help='deadlock.resolution of every controller (default: on)')
     parser.add_argument('--params', type=Path, default=None,
                         help='ROS 2 parameter file (default: config/case_study.yaml)')
-    parser.add_argument('--out', type=Path, default=None, help='folder for campaign.json')
+    parser.add_argument('--out', type=Path, default=None,
+                        help='folder for campaign.json (sweep.json, sweep.csv, sweep.png)')
+    parser.add_argument('--jobs', type=int, default=os.cpu_count() or 1,
+                        help='worker processes (default: all cores, here %(default)s)')
+    parser.add_argument('--scheduler', default=None, metavar='tcp://HOST:PORT',
+                        help='run the layouts on this Dask scheduler instead (cluster extra)')
+    parser.add_argument('--sweep', action='append', default=[], metavar='NAME=V1,V2,...',
+                        help='run the layouts under each value of a controller parameter; '
+                             'repeat it for a grid')
+
+
+def _row(name_values: Dict[str, Any], summary: Dict[str, Any], layouts: int) -> List[str]:
+    t = summary['converge_time']
+
+    def fmt(value: Optional[float]) -> str:
+        return '-' if value is None else f'{value:.1f}'
+    return [*(str(v) for v in name_values.values()), str(layouts),
+            f'{summary["all_converged_rate"]:.0%}', fmt(t['median']), fmt(t['p95']),
+            fmt(t['max']), str(summary['collisions']), str(summary['wall_violations']),
+            f'{summary["worst_heading_ratio"]:.3f}']
+
+
+def _print_table(header: List[str], rows: List[List[str]]) -> None:
+    widths = [max(len(h), *(len(r[i]) for r in rows)) for i, h in enumerate(header)]
+    print(' '.join(h.rjust(w) for h, w in zip(header, widths, strict=True)))
+    for r in rows:
+        print(' '.join(c.rjust(w) for c, w in zip(r, widths, strict=True)))
+
+
+def _write_sweep(result: Dict[str, Any], header: List[str], rows: List[List[str]],
+                 out: Path) -> None:
+    from wpfcbf_ros.cli.sweep_plot import plot_sweep  # noqa: PLC0415 (matplotlib is slow)
+    (out / 'sweep.json').write_text(json.dumps(result, indent=2) + '\n')
+    with open(out / 'sweep.csv', 'w', newline='') as f:
+        writer = csv.writer(f)
+        writer.writerow(header)
+        writer.writerows(rows)
+    plot_sweep(result, out / 'sweep.png')
+    print(f'wrote {out / "sweep.json"}, sweep.csv and sweep.png')
 
 
 def main(args: argparse.Namespace) -> int:
-    """Run the campaign, print a table, write campaign.json with --out."""
+    """Run the campaign or the sweep, print a table, write the files with --out."""
     if args.robots < 1 or args.layouts < 1:
         print('wpfcbf: error: --robots and --layouts must be at least 1', file=sys.stderr)
         return 2
+    if args.jobs < 1:
+        print(f'wpfcbf: error: --jobs must be at least 1, got {args.jobs}', file=sys.stderr)
+        return 2
+    axes = [parse_sweep(text) for text in args.sweep]
+    total = args.layouts * len(sweep_settings(axes))
     config = load_fleet_config(args.params)
+    with progress_bar(total, 'layouts', 'layout') as bar:
+        arrived = []
 
-    def progress(done, total, result):
-        sys.stderr.write(f'\r  layout {done}/{total}: '
-                         f'{"arrived" if result.all_converged else "did not arrive"}   ')
-        sys.stderr.flush()
-    summary = run_campaign(config, args.robots, args.layouts, args.seed, args.duration,
-                           args.resolution == 'on', progress)
-    sys.stderr.write('\n')
-    t = summary['converge_time']
-
-    def fmt(value):
-        return '-' if value is None else f'{value:.1f}'
-    print(f'{"robots":>6} {"layouts":>7} {"resolution":>10} {"arrived":>8} {"median_s":>9} '
-          f'{"p95_s":>7} {"max_s":>7} {"collisions":>10} {"walls":>6} {"heading/bound":>13}')
-    print(f'{summary["robots"]:>6} {summary["layouts"]:>7} {summary["resolution"]:>10} '
-          f'{summary["all_converged_rate"]:>8.0%} {fmt(t["median"]):>9} {fmt(t["p95"]):>7} '
-          f'{fmt(t["max"]):>7} {summary["collisions"]:>10} {summary["wall_violations"]:>6} '
-          f'{summary["worst_heading_ratio"]:>13.3f}')
+        def progress(done, _total, result):
+            arrived.append(result.all_converged)
+            bar.set_postfix(arrived=f'{sum(arrived)}/{len(arrived)}', refresh=False)
+            bar.update(1)
+        run = dict(robots=args.robots, layouts=args.layouts, seed=args.seed,
+                   duration=args.duration, resolution=args.resolution == 'on',
+                   progress=progress, jobs=args.jobs, scheduler=args.scheduler)
+        result = run_sweep(config, axes, **run) if axes else run_campaign(config, **run)
+    header = ['robots', 'resolution', *SUMMARY_COLUMNS]
+    if axes:
+        header = [name for name, _ in axes] + header[2:]
+        rows = [_row({n: r[n] for n, _ in axes}, r, args.layouts) for r in result['rows']]
+    else:
+        rows = [_row({'robots': args.robots, 'resolution': result['resolution']}, result,
+                     args.layouts)]
+    _print_table(header, rows)
     if args.out is not None:
         args.out.mkdir(parents=True, exist_ok=True)
-        (args.out / 'campaign.json').write_text(json.dumps(summary, indent=2) + '\n')
-        print(f'wrote {args.out / "campaign.json"}')
+        if axes:
+            _write_sweep(result, header, rows, args.out)
+        else:
+            (args.out / 'campaign.json').write_text(json.dumps(result, indent=2) + '\n')
+            print(f'wrote {args.out / "campaign.json"}')
     return 0

@@ -28,7 +28,7 @@ errors are measured against their bounds at that instant.
 from dataclasses import dataclass
 import math
 import time
-from typing import Any, Callable, Dict, List, Mapping, Optional
+from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence
 
 import numpy as np
 
@@ -38,11 +38,13 @@ from wpfcbf_ros.errors import ParameterError
 from wpfcbf_ros.fleet.algorithm1 import Algorithm1, resolve_mu_safe
 from wpfcbf_ros.fleet.batch import FleetController
 from wpfcbf_ros.fleet.config import FleetConfig
+from wpfcbf_ros.fleet.executors import run_tasks
 from wpfcbf_ros.fleet.simulator import UnicycleFleet
 from wpfcbf_ros.params.schema import SIMULATOR
 from wpfcbf_ros.params.validate import validate_parameters
 
-__all__ = ['LayoutResult', 'random_layout', 'run_campaign', 'run_layout']
+__all__ = ['DETAIL_FIELDS', 'LayoutResult', 'LayoutTask', 'random_layout', 'run_campaign',
+           'run_layout', 'run_layout_task', 'summarise', 'with_resolution']
 
 OMEGA_RANGE = (1.4, 4.0)
 MIN_SEPARATION = 0.3
@@ -126,33 +128,76 @@ def run_layout(poses: np.ndarray, config: FleetConfig, duration: float) -> Layou
                         sim.time, stalls, detours)
 
 
-def run_campaign(config: FleetConfig, robots: int, layouts: int, seed: int, duration: float,
-                 resolution: bool,
-                 progress: Callable[[int, int, LayoutResult], None] = lambda k, n, r: None
-                 ) -> Dict[str, Any]:
-    """Run ``layouts`` random layouts and summarise them (the ``campaign.json`` fields)."""
+#: The per-layout fields of ``campaign.json`` (``layouts_detail``), besides ``index``.
+DETAIL_FIELDS = ('all_converged', 'converge_time', 'collisions', 'wall_violations',
+                 'worst_heading_ratio', 'sim_time')
+
+
+def with_resolution(config: FleetConfig, resolution: bool) -> FleetConfig:
+    """Return ``config`` with ``deadlock.resolution`` set in every controller."""
     controllers = {name: dict(p, **{'deadlock.resolution': resolution})
                    for name, p in config.controllers.items()}
-    config = FleetConfig(config.source, config.simulator, config.supervisor, controllers)
-    base = next(iter(controllers.values()))
-    start = time.perf_counter()
-    results = []
-    for k in range(layouts):
-        poses = random_layout(np.random.default_rng([seed, k]), robots, base)
-        results.append(run_layout(poses, config, duration))
-        progress(k + 1, layouts, results[-1])
+    return FleetConfig(config.source, config.simulator, config.supervisor, controllers)
+
+
+@dataclass(frozen=True)
+class LayoutTask:
+    """One layout to run: layout ``index`` of ``seed`` under ``config``."""
+
+    config: FleetConfig
+    robots: int
+    seed: int
+    index: int
+    duration: float
+
+
+def run_layout_task(task: LayoutTask) -> LayoutResult:
+    """Draw the task's layout and run it (a module-level function, for worker processes)."""
+    base = next(iter(task.config.controllers.values()))
+    poses = random_layout(np.random.default_rng([task.seed, task.index]), task.robots, base)
+    return run_layout(poses, task.config, task.duration)
+
+
+def summarise(results: Sequence[LayoutResult]) -> Dict[str, Any]:
+    """Return the fleet-level figures of layouts' results and each layout's, by index."""
     times = [r.converge_time for r in results if r.all_converged]
     summary = {'median': None, 'p95': None, 'max': None}
     if times:
         summary = {'median': float(np.median(times)), 'p95': float(np.percentile(times, 95)),
                    'max': float(max(times))}
     return {
-        'robots': robots, 'layouts': layouts, 'seed': seed, 'duration': duration,
-        'resolution': 'on' if resolution else 'off',
-        'all_converged_rate': sum(r.all_converged for r in results) / max(1, layouts),
+        'all_converged_rate': sum(r.all_converged for r in results) / max(1, len(results)),
         'collisions': sum(r.collisions for r in results),
         'wall_violations': sum(r.wall_violations for r in results),
         'worst_heading_ratio': max((r.worst_heading_ratio for r in results), default=0.0),
         'converge_time': summary,
+        'layouts_detail': [{'index': k, **{f: getattr(r, f) for f in DETAIL_FIELDS}}
+                           for k, r in enumerate(results)],
+    }
+
+
+def run_campaign(config: FleetConfig, robots: int, layouts: int, seed: int, duration: float,
+                 resolution: bool,
+                 progress: Callable[[int, int, LayoutResult], None] = lambda k, n, r: None,
+                 jobs: int = 1, scheduler: Optional[str] = None) -> Dict[str, Any]:
+    """
+    Run ``layouts`` random layouts and summarise them (the ``campaign.json`` fields).
+
+    The layouts run in ``jobs`` worker processes, or on the Dask cluster at ``scheduler``
+    (:func:`~wpfcbf_ros.fleet.executors.run_tasks`); every figure but ``wall_time`` is the
+    same whatever runs them. ``progress(done, total, result)`` is called as layouts finish.
+    """
+    config = with_resolution(config, resolution)
+    tasks = [LayoutTask(config, robots, seed, k, duration) for k in range(layouts)]
+    start = time.perf_counter()
+    finished = []
+
+    def done(k: int, result: LayoutResult) -> None:
+        finished.append(k)
+        progress(len(finished), layouts, result)
+    results = run_tasks(run_layout_task, tasks, jobs, scheduler, done)
+    return {
+        'robots': robots, 'layouts': layouts, 'seed': seed, 'duration': duration,
+        'resolution': 'on' if resolution else 'off', **summarise(results),
         'wall_time': time.perf_counter() - start,
     }
