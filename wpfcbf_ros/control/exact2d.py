@@ -101,7 +101,7 @@ def min_penalised_2d(a: np.ndarray, b: float, weight: float, g: np.ndarray, h: n
     return None if z is None else u_star + m @ z
 
 
-#: Robots solved together in the pair stage of :func:`min_norm_2d_batch` (bounds memory).
+#: Robots solved together in the last, exhaustive pair stage of :func:`min_norm_2d_batch`.
 PAIR_CHUNK = 256
 
 
@@ -113,11 +113,13 @@ def min_norm_2d_batch(g: np.ndarray, h: np.ndarray,
     Rows with ``g = 0`` and ``h < 0`` pad robots with fewer rows. The same staged enumeration:
     robots whose rows all hold at 0; then the projection onto each robot's most violated row
     (``max h_k / |g_k|`` is a lower bound on ``|u|``, so when that projection is feasible it is
-    the optimum); then every violated row's projection; then the pairs of each robot's two most
-    violated rows with every row, a candidate accepted when feasible with non-negative KKT
-    multipliers (``u = l_i g_i + l_j g_j``, ``l >= 0``: optimal); then all pairs (in chunks of
-    ``PAIR_CHUNK`` robots). Returns ``u`` (n, 2) and ``feasible`` (n,); ``u`` is 0 where
-    infeasible.
+    the optimum); then the projections onto the other violated rows that this bound leaves
+    possible; then the pairs of each robot's two most violated rows with every row, and then
+    all pairs, each pair a candidate only with non-negative KKT multipliers
+    (``u = l_i g_i + l_j g_j``, ``l >= 0``: a feasible one is optimal), so that feasibility is
+    checked for few candidates; last, for robots still unsolved (in practice the infeasible
+    ones), every pair, in chunks of ``PAIR_CHUNK`` robots. Returns ``u`` (n, 2) and
+    ``feasible`` (n,); ``u`` is 0 where infeasible.
     """
     n, m, _ = g.shape
     norms = np.hypot(g[..., 0], g[..., 1])
@@ -130,28 +132,37 @@ def min_norm_2d_batch(g: np.ndarray, h: np.ndarray,
     solved = ~violated.any(axis=1) & ~infeasible
     rest = np.flatnonzero(~solved & ~infeasible)
     if rest.size:
-        worst = np.argmax(np.where(violated[rest], h[rest] / scale[rest], -np.inf), axis=1)
+        ratio = np.where(violated[rest], h[rest] / scale[rest], -np.inf)
+        worst = np.argmax(ratio, axis=1)
         gw = g[rest, worst]
         cand = gw * (h[rest, worst] / scale[rest, worst] ** 2)[:, None]
         ok = np.all(np.einsum('rjd,rd->rj', g[rest], cand) - h[rest] >= margin[rest], axis=1)
         u[rest[ok]] = cand[ok]
         solved[rest[ok]] = True
-    rest = np.flatnonzero(~solved & ~infeasible)
-    if rest.size:
-        gs, hs, vs, ms = g[rest], h[rest], violated[rest], margin[rest]
-        singles = gs * (hs / scale[rest] ** 2)[..., None]
-        values = np.matmul(singles, gs.transpose(0, 2, 1)) - hs[:, None, :]
-        ok = np.all(values >= ms[:, None, :], axis=2) & vs
-        found = ok.any(axis=1)
-        pick = np.argmax(ok, axis=1)
-        hit = rest[found]
-        u[hit] = singles[found, pick[found]]
+        # The projection onto row k has norm ratio_k, so it breaks the worst row w by at
+        # least |g_w| (ratio_w - ratio_k): only rows within the tolerance of w are candidates.
+        left = ~ok
+        gn = scale[rest[left], worst[left]]
+        gap = gn[:, None] * (ratio[left, worst[left], None] - ratio[left])
+        near = violated[rest[left]] & (gap <= 2.0 * tol * np.maximum(gn, 1.0)[:, None])
+        near[np.arange(len(gn)), worst[left]] = False            # tried just above
+        robot, row = np.nonzero(near)
+        robot = rest[left][robot]
+        singles = g[robot, row] * (h[robot, row] / scale[robot, row] ** 2)[:, None]
+        hit, first = _first_feasible(singles, robot, g, h, margin)
+        u[robot[first]] = singles[first]
         solved[hit] = True
     rest = np.flatnonzero(~solved & ~infeasible)
     if rest.size and m > 2:
-        hit, cand = _kkt_pairs(g[rest], h[rest], scale[rest], violated[rest], margin[rest], tol)
-        u[rest[hit]] = cand[hit]
-        solved[rest[hit]] = True
+        order = np.argsort(np.where(violated[rest], -h[rest] / scale[rest], np.inf),
+                           axis=1)[:, :2]
+        i = np.repeat(order, m, axis=1)                         # (r, 2m)
+        j = np.tile(np.arange(m), (rest.size, 2))
+        _solve_pairs(rest, i, j, g, h, scale, violated, margin, tol, u, solved, first=True)
+    rest = np.flatnonzero(~solved & ~infeasible)
+    if rest.size and m > 2:
+        i, j = np.triu_indices(m, k=1)
+        _solve_pairs(rest, i, j, g, h, scale, violated, margin, tol, u, solved, first=False)
     rest = np.flatnonzero(~solved & ~infeasible)
     i, j = np.triu_indices(m, k=1)
     for start in range(0, rest.size, PAIR_CHUNK):
@@ -172,26 +183,52 @@ def min_norm_2d_batch(g: np.ndarray, h: np.ndarray,
     return u, solved
 
 
-def _kkt_pairs(g, h, scale, violated, margin, tol):
-    """Intersections of each robot's two most violated rows with every row, KKT-checked."""
-    r, m, _ = g.shape
-    order = np.argsort(np.where(violated, -h / scale, np.inf), axis=1)[:, :2]
-    i = np.repeat(order, m, axis=1)                        # (r, 2m)
-    j = np.tile(np.arange(m), (r, 2))
-    rows = np.arange(r)[:, None]
-    gi, gj, hi, hj = g[rows, i], g[rows, j], h[rows, i], h[rows, j]
+def _first_feasible(cand, robot, g, h, margin, key=None):
+    """
+    Pick one feasible candidate per robot among candidates ``cand`` (k, 2) of ``robot`` (k,).
+
+    ``robot`` is sorted; the pick is the first feasible candidate of each robot, or, with
+    ``key`` (k,), the one of least key (the first of them on a tie). Returns the robots found
+    and the candidates' indices.
+    """
+    values = np.einsum('kd,kmd->km', cand, g[robot]) - h[robot]
+    ok = np.flatnonzero(np.all(values >= margin[robot], axis=1))
+    if key is not None:
+        ok = ok[np.lexsort((ok, key[ok], robot[ok]))]
+    hit, first = np.unique(robot[ok], return_index=True)
+    return hit, ok[first]
+
+
+def _solve_pairs(rest, i, j, g, h, scale, violated, margin, tol, u, solved, first):
+    """
+    Intersections of rows ``i`` and ``j`` of robots ``rest`` (r,), KKT-checked.
+
+    ``i``, ``j`` are (r, P), or (P,) for the same pairs for every robot. Candidates are the
+    pairs with non-negative multipliers and a row violated at 0 (with ``first``, row i) that
+    hold the robot's most violated row; a robot takes its first feasible candidate (``first``)
+    or its feasible candidate of least norm. ``u`` and ``solved`` are updated in place.
+    """
+    gs, hs, ss, vs = g[rest], h[rest], scale[rest], violated[rest]
+    rows = np.arange(rest.size)[:, None] if i.ndim == 2 else slice(None)
+    gi, gj, hi, hj = gs[rows, i], gs[rows, j], hs[rows, i], hs[rows, j]
     det = gi[..., 0] * gj[..., 1] - gi[..., 1] * gj[..., 0]
-    valid = (np.abs(det) > 1e-12 * scale[rows, i] * scale[rows, j]) & violated[rows, i]
+    covered = vs[rows, i] if first else vs[rows, i] | vs[rows, j]
+    valid = (np.abs(det) > 1e-12 * ss[rows, i] * ss[rows, j]) & covered
     det = np.where(valid, det, 1.0)
-    cand = np.stack(((hi * gj[..., 1] - hj * gi[..., 1]) / det,
-                     (gi[..., 0] * hj - gj[..., 0] * hi) / det), axis=-1)
-    lam_i = (cand[..., 0] * gj[..., 1] - cand[..., 1] * gj[..., 0]) / det
-    lam_j = (gi[..., 0] * cand[..., 1] - gi[..., 1] * cand[..., 0]) / det
-    values = np.matmul(cand, g.transpose(0, 2, 1)) - h[:, None, :]
-    ok = valid & (lam_i >= -tol) & (lam_j >= -tol) & np.all(values >= margin[:, None, :], axis=2)
-    found = ok.any(axis=1)
-    pick = np.argmax(ok, axis=1)
-    return found, cand[np.arange(r), pick]
+    c0 = (hi * gj[..., 1] - hj * gi[..., 1]) / det
+    c1 = (gi[..., 0] * hj - gj[..., 0] * hi) / det
+    lam_i = (c0 * gj[..., 1] - c1 * gj[..., 0]) / det
+    lam_j = (gi[..., 0] * c1 - gi[..., 1] * c0) / det
+    w = np.argmax(np.where(vs, hs / ss, -np.inf), axis=1)
+    r = np.arange(rest.size)
+    gw, hw, mw = gs[r, w], hs[r, w, None], margin[rest, w, None]
+    holds = c0 * gw[:, :1] + c1 * gw[:, 1:] - hw >= mw
+    robot, pair = np.nonzero(valid & (lam_i >= -tol) & (lam_j >= -tol) & holds)
+    picked = np.stack((c0[robot, pair], c1[robot, pair]), axis=-1)
+    key = None if first else np.einsum('kd,kd->k', picked, picked)
+    hit, chosen = _first_feasible(picked, rest[robot], g, h, margin, key)
+    u[hit] = picked[chosen]
+    solved[hit] = True
 
 
 def min_penalised_2d_batch(a: np.ndarray, b: np.ndarray, weight: float, g: np.ndarray,
