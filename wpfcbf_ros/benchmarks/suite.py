@@ -60,6 +60,15 @@ def _fleet_row(robots: int, steps: int) -> Dict[str, float]:
     return json.loads(out.stdout.strip().splitlines()[-1])
 
 
+def _fleet_steps(robots: int, quick: bool) -> int:
+    """Return the steps timed at a fleet size (fewer for large fleets and with ``quick``)."""
+    if robots >= 5000:
+        return 5 if quick else 20
+    if robots >= 1000:
+        return 10 if quick else 40
+    return 30 if quick else 200
+
+
 def _centralised_row(robots: int, calls: int) -> Dict[str, float]:
     poses, _ = fleet_layout(robots)
     positions = poses[:, :2] + 0.05 * np.stack((np.cos(poses[:, 2]), np.sin(poses[:, 2])), -1)
@@ -74,24 +83,32 @@ def _lookup(rows, **match):
 
 
 def run_suite(quick: bool = False, out: Optional[Path] = None,
-              progress: Callable[[str], None] = lambda text: None,
+              progress: Callable[[int, int, str], None] = lambda done, total, text: None,
               per_robot_calls: Optional[int] = None,
-              fleet_sizes: Sequence[int] = (6, 20, 100, 1000),
+              fleet_sizes: Sequence[int] = (6, 20, 100, 1000, 5000),
               baseline_sizes: Sequence[int] = (6, 20, 100)) -> Dict[str, Any]:
-    """Run every benchmark; write ``out/bench.json`` when ``out`` is given; return the result."""
+    """
+    Run every benchmark; write ``out/bench.json`` when ``out`` is given; return the result.
+
+    ``progress(done, total, text)`` is called as each stage starts (``done`` stages finished,
+    ``text`` naming the one starting) and once at the end (``done == total``).
+    """
     calls = per_robot_calls or (300 if quick else 3000)
-    progress(f'per-robot step: {calls} calls per solver and neighbour count')
+    total = 1 + len(fleet_sizes) + len(baseline_sizes)
+    progress(0, total, f'per-robot step: {calls} calls per solver and neighbour count')
     per_robot = per_robot_benchmark(calls)
     fleet = []
     for n in fleet_sizes:
-        steps = (10 if n >= 1000 else 30) if quick else (40 if n >= 1000 else 200)
-        progress(f'fleet step: {n} robots, {steps} steps')
+        steps = _fleet_steps(n, quick)
+        progress(1 + len(fleet), total, f'fleet step: {n} robots, {steps} steps')
         fleet.append(_fleet_row(n, steps))
     central = []
     for n in baseline_sizes:
         reps = max(3, (5 if quick else 30) // max(1, n // 20))
-        progress(f'centralised cvxopt certificate: {n} robots, {reps} calls')
+        progress(1 + len(fleet) + len(central), total,
+                 f'centralised cvxopt certificate: {n} robots, {reps} calls')
         central.append(_centralised_row(n, reps))
+    progress(total, total, 'done')
     columns = ('robots', 'median_ms', 'p99_ms', 'realtime_factor')
     result: Dict[str, Any] = {'machine': machine(), 'per_robot': per_robot,
                               'fleet': [{k: r[k] for k in columns} for r in fleet],

@@ -16,9 +16,9 @@
 
 import argparse
 from pathlib import Path
-import sys
 
 from wpfcbf_ros.benchmarks.suite import format_table, run_suite
+from wpfcbf_ros.cli.progress import progress_bar
 
 __all__ = ['add_arguments', 'main']
 
@@ -32,8 +32,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def main(args: argparse.Namespace) -> int:
     """Run the suite, print the tables and write bench.json."""
-    result = run_suite(quick=args.quick, out=args.out,
-                       progress=lambda text: print(f'  {text}', file=sys.stderr, flush=True))
+    with progress_bar(None, 'bench', 'stage') as bar:
+        def progress(done: int, total: int, text: str) -> None:
+            bar.total = total
+            bar.update(done - bar.n)
+            bar.set_description(text)
+        result = run_suite(quick=args.quick, out=args.out, progress=progress)
     print(format_table(result))
     print(f'wrote {args.out / "bench.json"}')
     return 0

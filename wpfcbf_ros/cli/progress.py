@@ -15,16 +15,18 @@
 """The progress bar of the long commands (campaign, sweep, bench): tqdm on stderr."""
 
 import sys
-from typing import Any
+from typing import Any, Optional
 
 from tqdm import tqdm
 
 __all__ = ['progress_bar']
 
 
-def progress_bar(total: int, desc: str, unit: str, **kwargs: Any) -> tqdm:
+def progress_bar(total: Optional[int], desc: str, unit: str, **kwargs: Any) -> tqdm:
     """
     Return a tqdm bar on stderr with rate and ETA, silent when stderr is not a terminal.
+
+    ``total`` may be None when it is not known yet (set ``bar.total`` later).
 
     Extra keyword arguments go to :class:`tqdm.tqdm`.
     """
