@@ -25,6 +25,7 @@ stay decentralised.
 """
 
 from dataclasses import dataclass
+import math
 from typing import Any, Dict, Mapping, Optional
 
 import numpy as np
@@ -39,10 +40,13 @@ from wpfcbf_ros.control.rows import actuator_rows, WALL_NORMALS
 from wpfcbf_ros.params.schema import CONTROLLER
 from wpfcbf_ros.params.validate import validate_parameters
 
-__all__ = ['FleetController', 'FleetResult']
+__all__ = ['IMPLIED_MARGIN', 'FleetController', 'FleetResult', 'implied_distance']
 
 #: Padding row: ``0 . u >= -1`` always holds.
 _PAD = -1.0
+#: A safety row is left out when the actuator limits imply it with this relative margin, far
+#: above the solvers' row tolerance (1e-9).
+IMPLIED_MARGIN = 1e-6
 
 
 @dataclass(frozen=True)
@@ -72,6 +76,20 @@ class FleetResult:
         return [STATES[s] for s in self.deadlock]
 
 
+def implied_distance(slope: float, gamma: float, distance: float) -> float:
+    """
+    Return a neighbour distance beyond which the actuator limits imply the safety row.
+
+    With ``support(g) <= slope |d|`` for the row ``g u >= h`` of a neighbour at ``d``, the
+    row is implied with the margin :data:`IMPLIED_MARGIN` once ``q (1 - M) >= slope |d| + M``,
+    ``q = gamma / 2 (|d|^2 - distance^2)``: beyond the larger root of that quadratic (returned
+    a hair larger, to be safe from rounding).
+    """
+    a = 0.5 * gamma * (1.0 - IMPLIED_MARGIN)
+    c = a * distance**2 + IMPLIED_MARGIN
+    return (slope + math.sqrt(slope**2 + 4.0 * a * c)) / (2.0 * a) * (1.0 + 1e-6)
+
+
 class FleetController:
     """
     All robots' controllers at once (shared parameters, per-robot weights).
@@ -95,21 +113,40 @@ class FleetController:
         bounds = np.asarray(p['arena.bounds'], dtype=float)
         self._wall_offsets = np.array((bounds[1], -bounds[0], bounds[3], -bounds[2]))
         # support function of the actuator set: max a . u over the limits, per direction a
+        # and a bound on it per unit neighbour distance, as |g| <= 2 |d| (1, l) by component
         if p['actuator.model'] == 'wheel':
             vmax, half = upper[0], 0.5 * p['actuator.base_length']
             self._support = lambda a: vmax * np.maximum(np.abs(a[:, 0]), np.abs(a[:, 1]) / half)
+            slope = 2.0 * vmax * max(1.0, p['nid.l'] / half)
         else:
             vmax, wmax = upper
             self._support = lambda a: vmax * np.abs(a[:, 0]) + wmax * np.abs(a[:, 1])
+            slope = 2.0 * (vmax + p['nid.l'] * wmax)
+        self._implied_beyond = implied_distance(slope, p['safety.gamma'], p['safety.distance'])
         self._fallback: Dict[int, FcbfQp] = {}
         self._detector: Optional[StallDetector] = None
 
-    def _neighbour_rows(self, r: np.ndarray, phi: np.ndarray, finite: np.ndarray):
+    def _safety_rows(self, diff: np.ndarray, squared: np.ndarray, c: np.ndarray,
+                     s: np.ndarray):
+        """Return the safety rows (k, 2) and right-hand sides (k,) of pairs (SPEC §3.2)."""
+        p = self.params
+        l = p['nid.l']  # noqa: E741
+        rows = np.empty((len(diff), 2))
+        rows[:, 0] = 2.0 * (diff[:, 0] * c + diff[:, 1] * s)
+        rows[:, 1] = 2.0 * l * (diff[:, 1] * c - diff[:, 0] * s)
+        return rows, -0.5 * p['safety.gamma'] * (squared - p['safety.distance'] ** 2)
+
+    def _neighbour_rows(self, r: np.ndarray, cos_phi: np.ndarray, sin_phi: np.ndarray,
+                        finite: np.ndarray):
         """
-        Return every robot's safety rows, padded.
+        Return every robot's safety rows that the actuator limits do not already imply, padded.
 
         Rows (n, K, 2), right-hand sides (n, K), neighbour counts (n,) and the squared
-        distance to the nearest neighbour (n,; inf without one).
+        distance to the nearest neighbour (n,; inf without one). A row ``g u >= h`` with
+        ``h <= -support(g)`` holds, with a margin, for every command the (always hard) actuator
+        rows admit, so it can never be active, nor its line hold a feasible candidate: it is
+        left out, which does not change any solution and narrows every robot's rows to the
+        nearby neighbours (beyond :func:`implied_distance` every row is left out unbuilt).
         """
         p = self.params
         n = len(r)
@@ -119,22 +156,26 @@ class FleetController:
         src = index[np.concatenate((pairs[:, 0], pairs[:, 1]))]
         dst = index[np.concatenate((pairs[:, 1], pairs[:, 0]))]
         counts = np.bincount(src, minlength=n)
-        width = max(1, int(counts.max(initial=0)))
-        order = np.argsort(src, kind='stable')
+        order = np.argsort(src.astype(np.min_scalar_type(n)), kind='stable')
         src, dst = src[order], dst[order]
-        slot = np.arange(len(src)) - np.repeat(np.cumsum(counts) - counts, counts)
         diff = r[src] - r[dst]
-        c, s = np.cos(phi[src]), np.sin(phi[src])
-        l = p['nid.l']  # noqa: E741
+        squared = np.einsum('ij,ij->i', diff, diff)
+        near = np.flatnonzero(squared <= self._implied_beyond ** 2)
+        rows, rhs = self._safety_rows(diff[near], squared[near], cos_phi[src[near]],
+                                      sin_phi[src[near]])
+        keep = rhs > -self._support(rows) - IMPLIED_MARGIN * (1.0 + np.abs(rhs))
+        robots = src[near[keep]]
+        kept = np.bincount(robots, minlength=n)
+        width = max(1, int(kept.max(initial=0)))
+        slot = np.arange(len(robots)) - np.repeat(np.cumsum(kept) - kept, kept)
         g = np.zeros((n, width, 2))
         h = np.full((n, width), _PAD)
-        squared = np.einsum('ij,ij->i', diff, diff)
-        g[src, slot, 0] = 2.0 * (diff[:, 0] * c + diff[:, 1] * s)
-        g[src, slot, 1] = 2.0 * l * (diff[:, 1] * c - diff[:, 0] * s)
-        h[src, slot] = -0.5 * p['safety.gamma'] * (squared - p['safety.distance'] ** 2)
+        g[robots, slot] = rows[keep]
+        h[robots, slot] = rhs[keep]
         nearest = np.full(n, np.inf)
         np.minimum.at(nearest, src, squared)
         self._pairs = (src, diff, squared)
+        self._starts = np.cumsum(counts) - counts
         return g, h, counts, nearest
 
     def compute(self, poses: np.ndarray, mu1: Optional[np.ndarray] = None,
@@ -152,7 +193,8 @@ class FleetController:
         l = p['nid.l']  # noqa: E741
         phi = poses[:, 2]
         finite = np.isfinite(poses).all(axis=1)
-        r = poses[:, :2] + l * np.stack((np.cos(phi), np.sin(phi)), axis=-1)
+        cos_phi, sin_phi = np.cos(phi), np.sin(phi)
+        r = poses[:, :2] + l * np.stack((cos_phi, sin_phi), axis=-1)
         r[~finite] = 0.0
         active = finite & self.barrier.is_defined(r[:, 0], r[:, 1])
         ids = np.flatnonzero(active)
@@ -166,8 +208,8 @@ class FleetController:
         lie = state.lie
         upsilon = state.value
         b = -p['fcbf.gamma'] * np.sign(upsilon) * np.abs(upsilon) ** p['fcbf.rho']
-        safety_g, safety_h, counts, nearest = self._neighbour_rows(r, phi, finite)
-        c, s = np.cos(pa), np.sin(pa)
+        safety_g, safety_h, counts, nearest = self._neighbour_rows(r, cos_phi, sin_phi, finite)
+        c, s = cos_phi[ids], sin_phi[ids]
         nid = np.stack((np.stack((c, -l * s), -1), np.stack((s, l * c), -1)), axis=1)
         parts_g = [lie[:, None, :], safety_g[ids]]
         parts_h = [b[:, None], safety_h[ids]]
@@ -215,7 +257,7 @@ class FleetController:
             slack[hit] = np.maximum(0.0, b[hit] - np.einsum('nd,nd->n', lie[hit], u[hit]))
             for k in rest[~ok1]:
                 u[k], status[k], slack[k] = self._safety_relaxed(int(ids[k]), g[k], h[k],
-                                                                 counts[ids[k]])
+                                                                 counts[ids[k]], pa[k])
         out_u = np.zeros((n, 2))
         out_u[ids] = u
         out_status = np.full(n, 3, dtype=np.int8)
@@ -239,10 +281,13 @@ class FleetController:
             grad[started], self._detector.sense[starting], self.params['deadlock.outward'],
             np.searchsorted(starting, src[near]), diff[near] / np.sqrt(squared[near])[:, None])
 
-    def _safety_relaxed(self, robot: int, g: np.ndarray, h: np.ndarray, count: int):
-        """Rung 3 for one robot with OSQP (rows already built): command, status, slack."""
+    def _safety_relaxed(self, robot: int, g: np.ndarray, h: np.ndarray, count: int,
+                        phi: float):
+        """Rung 3 for one robot with OSQP (every safety row): command, status, slack."""
         width = g.shape[0] - 1 - 4 - (4 if self.params['arena.enabled'] else 0)
-        safety = (g[1:1 + count], h[1:1 + count])
+        _, diff, squared = self._pairs
+        mine = slice(self._starts[robot], self._starts[robot] + count)
+        safety = self._safety_rows(diff[mine], squared[mine], np.cos(phi), np.sin(phi))
         walls = (g[1 + width:5 + width], h[1 + width:5 + width]) \
             if self.params['arena.enabled'] else None
         act = self._actuator_g[:2], self._actuator_h[:2], -self._actuator_h[2:]
