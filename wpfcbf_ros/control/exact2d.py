@@ -251,8 +251,11 @@ def min_penalised_2d_batch(a: np.ndarray, b: np.ndarray, weight: float, g: np.nd
     m[:, 0, 0] = 1.0 / l11
     m[:, 0, 1] = -l21 / (l11 * l22)
     m[:, 1, 1] = 1.0 / l22
-    z, ok = min_norm_2d_batch(np.einsum('nmd,nde->nme', g, m),
-                              h - np.einsum('nmd,nd->nm', g, u_star), tol)
+    g0, g1 = g[..., 0], g[..., 1]
+    gz = np.empty_like(g)                          # g L^-T, with (L^-T)_10 = 0
+    gz[..., 0] = g0 * m[:, None, 0, 0]
+    gz[..., 1] = g0 * m[:, None, 0, 1] + g1 * m[:, None, 1, 1]
+    z, ok = min_norm_2d_batch(gz, h - (g0 * u_star[:, None, 0] + g1 * u_star[:, None, 1]), tol)
     return u_star + np.einsum('nde,ne->nd', m, z), ok
 
 

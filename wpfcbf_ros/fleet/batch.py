@@ -126,14 +126,14 @@ class FleetController:
         self._fallback: Dict[int, FcbfQp] = {}
         self._detector: Optional[StallDetector] = None
 
-    def _safety_rows(self, diff: np.ndarray, squared: np.ndarray, c: np.ndarray,
-                     s: np.ndarray):
+    def _safety_rows(self, dx: np.ndarray, dy: np.ndarray, squared: np.ndarray,
+                     c: np.ndarray, s: np.ndarray):
         """Return the safety rows (k, 2) and right-hand sides (k,) of pairs (SPEC §3.2)."""
         p = self.params
         l = p['nid.l']  # noqa: E741
-        rows = np.empty((len(diff), 2))
-        rows[:, 0] = 2.0 * (diff[:, 0] * c + diff[:, 1] * s)
-        rows[:, 1] = 2.0 * l * (diff[:, 1] * c - diff[:, 0] * s)
+        rows = np.empty((len(dx), 2))
+        rows[:, 0] = 2.0 * (dx * c + dy * s)
+        rows[:, 1] = 2.0 * l * (dy * c - dx * s)
         return rows, -0.5 * p['safety.gamma'] * (squared - p['safety.distance'] ** 2)
 
     def _neighbour_rows(self, r: np.ndarray, cos_phi: np.ndarray, sin_phi: np.ndarray,
@@ -153,15 +153,18 @@ class FleetController:
         index = np.flatnonzero(finite)
         pairs = cKDTree(r[index]).query_pairs(p['safety.neighbour_radius'],
                                               output_type='ndarray')
-        src = index[np.concatenate((pairs[:, 0], pairs[:, 1]))]
-        dst = index[np.concatenate((pairs[:, 1], pairs[:, 0]))]
+        i, j = index[pairs[:, 0]], index[pairs[:, 1]]
+        x, y = r[:, 0], r[:, 1]
+        dx, dy = x[i] - x[j], y[i] - y[j]            # each pair once; reversed, -dx exactly
+        squared = dx * dx + dy * dy
+        src = np.concatenate((i, j))
         counts = np.bincount(src, minlength=n)
         order = np.argsort(src.astype(np.min_scalar_type(n)), kind='stable')
-        src, dst = src[order], dst[order]
-        diff = r[src] - r[dst]
-        squared = np.einsum('ij,ij->i', diff, diff)
+        src = src[order]
+        dx, dy = np.concatenate((dx, -dx))[order], np.concatenate((dy, -dy))[order]
+        squared = np.concatenate((squared, squared))[order]
         near = np.flatnonzero(squared <= self._implied_beyond ** 2)
-        rows, rhs = self._safety_rows(diff[near], squared[near], cos_phi[src[near]],
+        rows, rhs = self._safety_rows(dx[near], dy[near], squared[near], cos_phi[src[near]],
                                       sin_phi[src[near]])
         keep = rhs > -self._support(rows) - IMPLIED_MARGIN * (1.0 + np.abs(rhs))
         robots = src[near[keep]]
@@ -174,7 +177,7 @@ class FleetController:
         h[robots, slot] = rhs[keep]
         nearest = np.full(n, np.inf)
         np.minimum.at(nearest, src, squared)
-        self._pairs = (src, diff, squared)
+        self._pairs = (src, dx, dy, squared)
         self._starts = np.cumsum(counts) - counts
         return g, h, counts, nearest
 
@@ -214,7 +217,7 @@ class FleetController:
         parts_g = [lie[:, None, :], safety_g[ids]]
         parts_h = [b[:, None], safety_h[ids]]
         if p['arena.enabled']:
-            parts_g.append(-np.einsum('wd,nde->nwe', WALL_NORMALS, nid))
+            parts_g.append(-(WALL_NORMALS @ nid))
             parts_h.append(-p['arena.gamma'] * (self._wall_offsets - p['arena.margin']
                                                 - ra @ WALL_NORMALS.T))
         parts_g.append(np.broadcast_to(self._actuator_g, (len(ids), 4, 2)))
@@ -274,20 +277,21 @@ class FleetController:
         started = self._detector.started[robots]
         if not started.any():
             return
-        src, diff, squared = self._pairs
+        src, dx, dy, squared = self._pairs
         starting = robots[started]
-        near = np.isin(src, starting) & (squared <= reach**2)
+        near = np.flatnonzero(np.isin(src, starting) & (squared <= reach**2))
+        diff = np.stack((dx[near], dy[near]), axis=-1)
         self._detector.sense[starting] = choose_senses(
             grad[started], self._detector.sense[starting], self.params['deadlock.outward'],
-            np.searchsorted(starting, src[near]), diff[near] / np.sqrt(squared[near])[:, None])
+            np.searchsorted(starting, src[near]), diff / np.sqrt(squared[near])[:, None])
 
     def _safety_relaxed(self, robot: int, g: np.ndarray, h: np.ndarray, count: int,
                         phi: float):
         """Rung 3 for one robot with OSQP (every safety row): command, status, slack."""
         width = g.shape[0] - 1 - 4 - (4 if self.params['arena.enabled'] else 0)
-        _, diff, squared = self._pairs
+        _, dx, dy, squared = self._pairs
         mine = slice(self._starts[robot], self._starts[robot] + count)
-        safety = self._safety_rows(diff[mine], squared[mine], np.cos(phi), np.sin(phi))
+        safety = self._safety_rows(dx[mine], dy[mine], squared[mine], np.cos(phi), np.sin(phi))
         walls = (g[1 + width:5 + width], h[1 + width:5 + width]) \
             if self.params['arena.enabled'] else None
         act = self._actuator_g[:2], self._actuator_h[:2], -self._actuator_h[2:]

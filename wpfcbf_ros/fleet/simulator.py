@@ -97,6 +97,7 @@ class UnicycleFleet:
         self.applied = np.zeros((n, 2))
         self.time = 0.0
         self._pairs = np.triu_indices(n, k=1) if n <= ALL_PAIRS_LIMIT else None
+        self._nearest_hint = np.inf
 
     def set_command(self, index: int, v: float, omega: float, stamp: float) -> None:
         """Store robot ``index``'s command, received at simulated time ``stamp``."""
@@ -158,12 +159,28 @@ class UnicycleFleet:
         if self._pairs is None:
             tree = cKDTree(c)
             close = tree.query_pairs(np.nextafter(limit, 0.0), output_type='ndarray')
-            nearest = tree.query(c, k=2)[0][:, 1]
-            return tuple(map(tuple, close.tolist())), float(nearest.min())
+            return tuple(map(tuple, close.tolist())), self._nearest_pair(tree, c)
         i, j = self._pairs
         d = np.hypot(*(c[i] - c[j]).T)
         hit = d < limit
         return tuple(zip(i[hit].tolist(), j[hit].tolist(), strict=True)), float(d.min())
+
+    def _nearest_pair(self, tree: cKDTree, c: np.ndarray) -> float:
+        """
+        Return the smallest distance between points ``c`` of ``tree``.
+
+        The pairs within a little more than the last step's smallest distance are searched
+        first (robots move a few mm per step); only when there are none is every point's
+        nearest neighbour queried. The distance is computed as the tree computes it.
+        """
+        if np.isfinite(self._nearest_hint):
+            pairs = tree.query_pairs(1.1 * self._nearest_hint + 0.01, output_type='ndarray')
+            if len(pairs):
+                d = c[pairs[:, 0]] - c[pairs[:, 1]]
+                self._nearest_hint = float(np.sqrt(d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1]).min())
+                return self._nearest_hint
+        self._nearest_hint = float(tree.query(c, k=2)[0][:, 1].min())
+        return self._nearest_hint
 
     def wall_violations(self) -> Tuple[int, ...]:
         """Robots whose centre is outside the arena bounds."""
