@@ -27,6 +27,7 @@ intersection of two rows' lines. Candidates are tried in that order, which stops
 The feasible candidate of least norm is the optimum; none feasible means infeasible.
 """
 
+import functools
 from typing import Optional, Tuple
 
 import numpy as np
@@ -161,10 +162,10 @@ def min_norm_2d_batch(g: np.ndarray, h: np.ndarray,
         _solve_pairs(rest, i, j, g, h, scale, violated, margin, tol, u, solved, first=True)
     rest = np.flatnonzero(~solved & ~infeasible)
     if rest.size and m > 2:
-        i, j = np.triu_indices(m, k=1)
+        i, j = _row_pairs(m)
         _solve_pairs(rest, i, j, g, h, scale, violated, margin, tol, u, solved, first=False)
     rest = np.flatnonzero(~solved & ~infeasible)
-    i, j = np.triu_indices(m, k=1)
+    i, j = _row_pairs(m)
     for start in range(0, rest.size, PAIR_CHUNK):
         chunk = rest[start:start + PAIR_CHUNK]
         gs, hs, ns, vs, ms = g[chunk], h[chunk], scale[chunk], violated[chunk], margin[chunk]
@@ -181,6 +182,14 @@ def min_norm_2d_batch(g: np.ndarray, h: np.ndarray,
         u[chunk[found]] = pairs[found, best[found]]
         solved[chunk[found]] = True
     return u, solved
+
+
+@functools.lru_cache(maxsize=64)
+def _row_pairs(m: int) -> Tuple[np.ndarray, np.ndarray]:
+    """Return the pairs ``i < j`` of m rows (read-only, cached: the same m comes back)."""
+    i, j = np.triu_indices(m, k=1)
+    i.flags.writeable = j.flags.writeable = False
+    return i, j
 
 
 def _first_feasible(cand, robot, g, h, margin, key=None):
