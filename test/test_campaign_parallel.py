@@ -76,7 +76,7 @@ def test_a_dask_cluster_on_loopback_gives_the_same_campaign(config, serial):
     assert sorted(done) == [1, 2, 3]
 
 
-def test_a_missing_dask_says_how_to_install_it(monkeypatch):
+def test_a_missing_dask_says_how_to_install_it(monkeypatch, capsys):
     real = importlib.import_module
 
     def no_dask(name, *args):
@@ -86,6 +86,9 @@ def test_a_missing_dask_says_how_to_install_it(monkeypatch):
     monkeypatch.setattr(executors.importlib, 'import_module', no_dask)
     with pytest.raises(MissingDependencyError, match=r"wpfcbf_ros\[cluster\]"):
         executors.run_tasks(abs, [1], scheduler='tcp://127.0.0.1:1')
+    assert wpfcbf(['campaign', '--robots', '2', '--layouts', '1', '--scheduler',
+                   'tcp://127.0.0.1:1']) == 2
+    assert "pip install 'wpfcbf_ros[cluster]'" in capsys.readouterr().err
 
 
 def test_a_sweep_runs_the_same_layouts_under_each_setting(config, serial, tmp_path):

@@ -42,7 +42,7 @@ def _local(fn: Callable[[Any], Any], tasks: Sequence[Any], jobs: int,
             results[k] = fn(task)
             done(k, results[k])
         return results
-    with ProcessPoolExecutor(max_workers=min(jobs, len(tasks))) as pool:
+    with ProcessPoolExecutor(max_workers=max(1, min(jobs, len(tasks)))) as pool:
         futures = {pool.submit(fn, task): k for k, task in enumerate(tasks)}
         for future in as_completed(futures):
             k = futures[future]
