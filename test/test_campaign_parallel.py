@@ -19,6 +19,7 @@ import json
 
 import pytest
 
+from ament_support import skip_or_fail
 from wpfcbf_ros.cli.dds_support import MissingDependencyError
 from wpfcbf_ros.cli.main import main as wpfcbf
 from wpfcbf_ros.errors import ParameterError
@@ -58,7 +59,11 @@ def test_two_jobs_give_the_same_campaign_as_one(config, serial):
 
 
 def test_a_dask_cluster_on_loopback_gives_the_same_campaign(config, serial):
-    distributed = pytest.importorskip('distributed', reason='Dask runs --scheduler (cluster)')
+    try:
+        import distributed  # noqa: PLC0415 (an optional dependency)
+    except ImportError as exc:
+        skip_or_fail(f'Dask distributed is not installed ({exc}): pip install ".[cluster]"',
+                     'WPFCBF_REQUIRE_DASK')
     cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
                                        host='127.0.0.1', dashboard_address=None)
     try:
