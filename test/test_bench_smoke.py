@@ -18,14 +18,14 @@ import json
 
 import pytest
 
-from wpfcbf_ros.benchmarks.suite import format_table, run_suite
+from wpfcbf_ros.benchmarks.suite import format_table, rclpy_available, run_suite
 
 pytest.importorskip('cvxopt', reason='cvxopt runs the centralised baseline (bench extra)')
 
 
 def test_benchmark_suite_runs_and_writes_bench_json(tmp_path):
     result = run_suite(quick=True, out=tmp_path, per_robot_calls=5, fleet_sizes=(6, 30),
-                       baseline_sizes=(6,))
+                       baseline_sizes=(6,), node_runs=(('odometry', 6),), node_seconds=2.0)
     written = json.loads((tmp_path / 'bench.json').read_text())
     assert written == json.loads(json.dumps(result))
     assert {'machine', 'per_robot', 'fleet', 'baselines', 'goals', 'memory'} <= set(written)
@@ -38,3 +38,10 @@ def test_benchmark_suite_runs_and_writes_bench_json(tmp_path):
     assert written['baselines']['centralised_cvxopt'][0]['robots'] == 6
     assert 'centralised_over_fleet_at_6' in written['goals']
     assert 'fleet step' not in format_table(result) and 'goals' in format_table(result)
+    if rclpy_available():                     # the real nodes, where ROS 2 is installed
+        node = written['nodes'][0]
+        assert (node['trigger'], node['robots']) == ('odometry', 6) and node['commands'] > 0
+        assert node['controller_peak_rss_mib'] > 0 and node['control_rate_hz'] > 0
+        assert 'rclpy nodes' in format_table(result)
+    else:
+        assert written['nodes'] == {'skipped': 'rclpy is not installed'}

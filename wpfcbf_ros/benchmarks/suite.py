@@ -19,13 +19,14 @@ Every figure is a median and a p99 after a warm-up, every comparison is measured
 run, and the goals of the benchmark issue are reported as ratios.
 """
 
+import importlib.util
 import json
 import os
 from pathlib import Path
 import platform
 import subprocess
 import sys
-from typing import Any, Callable, Dict, Optional, Sequence
+from typing import Any, Callable, Dict, Optional, Sequence, Tuple
 
 import numpy as np
 import osqp
@@ -78,6 +79,23 @@ def _centralised_row(robots: int, calls: int) -> Dict[str, float]:
     return {'robots': robots, 'median_ms': 1e3 * t['median_s'], 'p99_ms': 1e3 * t['p99_s']}
 
 
+#: The real-node runs, (control.trigger, robots), where rclpy is installed.
+NODE_RUNS = (('timer', 6), ('odometry', 6), ('timer', 20), ('odometry', 20))
+
+
+def rclpy_available() -> bool:
+    """Return whether rclpy (ROS 2) can be imported here, without importing it."""
+    return importlib.util.find_spec('rclpy') is not None
+
+
+def _node_row(trigger: str, robots: int, seconds: float) -> Dict[str, Any]:
+    """Measure the real rclpy nodes in a fresh process (``wpfcbf_ros.ros.latency_probe``)."""
+    out = subprocess.run([sys.executable, '-m', 'wpfcbf_ros.ros.latency_probe', '--trigger',
+                          trigger, '--robots', str(robots), '--seconds', str(seconds)],
+                         check=True, capture_output=True, text=True, timeout=600)
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
 def _lookup(rows, **match):
     return next(r for r in rows if all(r[k] == v for k, v in match.items()))
 
@@ -86,15 +104,23 @@ def run_suite(quick: bool = False, out: Optional[Path] = None,
               progress: Callable[[int, int, str], None] = lambda done, total, text: None,
               per_robot_calls: Optional[int] = None,
               fleet_sizes: Sequence[int] = (6, 20, 100, 1000, 5000),
-              baseline_sizes: Sequence[int] = (6, 20, 100)) -> Dict[str, Any]:
+              baseline_sizes: Sequence[int] = (6, 20, 100),
+              node_runs: Optional[Sequence[Tuple[str, int]]] = None,
+              node_seconds: Optional[float] = None) -> Dict[str, Any]:
     """
     Run every benchmark; write ``out/bench.json`` when ``out`` is given; return the result.
+
+    Where rclpy is installed, ``node_runs`` (default :data:`NODE_RUNS`) also measure the real
+    nodes, each for ``node_seconds``: command latency, control rate, a controller's CPU and
+    peak RSS (``nodes`` in the result).
 
     ``progress(done, total, text)`` is called as each stage starts (``done`` stages finished,
     ``text`` naming the one starting) and once at the end (``done == total``).
     """
     calls = per_robot_calls or (300 if quick else 3000)
-    total = 1 + len(fleet_sizes) + len(baseline_sizes)
+    runs = (NODE_RUNS if node_runs is None else tuple(node_runs)) if rclpy_available() else ()
+    seconds = node_seconds or (10.0 if quick else 30.0)
+    total = 1 + len(fleet_sizes) + len(baseline_sizes) + len(runs)
     progress(0, total, f'per-robot step: {calls} calls per solver and neighbour count')
     per_robot = per_robot_benchmark(calls)
     fleet = []
@@ -108,6 +134,11 @@ def run_suite(quick: bool = False, out: Optional[Path] = None,
         progress(1 + len(fleet) + len(central), total,
                  f'centralised cvxopt certificate: {n} robots, {reps} calls')
         central.append(_centralised_row(n, reps))
+    nodes = []
+    for trigger, robots in runs:
+        progress(total - len(runs) + len(nodes), total,
+                 f'rclpy nodes: {robots} robots, control.trigger {trigger}, {seconds:g} s')
+        nodes.append(_node_row(trigger, robots, seconds))
     progress(total, total, 'done')
     columns = ('robots', 'median_ms', 'p99_ms', 'realtime_factor')
     result: Dict[str, Any] = {'machine': machine(), 'per_robot': per_robot,
@@ -129,6 +160,9 @@ def run_suite(quick: bool = False, out: Optional[Path] = None,
         goals[f'fleet_ms_at_{row["robots"]}'] = row['median_ms']
     result['goals'] = goals
     result['memory'] = {'peak_rss_mib': {str(r['robots']): r['peak_rss_mib'] for r in fleet}}
+    result['nodes'] = nodes if rclpy_available() else {'skipped': 'rclpy is not installed'}
+    for row in nodes:
+        goals[f'node_latency_p99_ms_{row["trigger"]}_at_{row["robots"]}'] = row['latency_p99_ms']
     if out is not None:
         out.mkdir(parents=True, exist_ok=True)
         (out / 'bench.json').write_text(json.dumps(result, indent=2) + '\n')
@@ -153,6 +187,14 @@ def format_table(result: Dict[str, Any]) -> str:
         c_text = f'{c["median_ms"]:.2f}' if c else '-'
         lines.append(f'{r["robots"]:>7} {r["median_ms"]:>10.2f} {r["p99_ms"]:>8.2f} '
                      f'{r["realtime_factor"]:>10.1f} {c_text:>15} {rss[str(r["robots"])]:>13.1f}')
+    if isinstance(result.get('nodes'), list) and result['nodes']:
+        lines += ['', f'{"robots":>7} {"trigger":<9} {"latency_ms":>10} {"p99_ms":>8} '
+                      f'{"rate_hz":>8} {"cpu_s/s":>8} {"peak_rss_MiB":>13}   (rclpy nodes)']
+        for r in result['nodes']:
+            lines.append(f'{r["robots"]:>7} {r["trigger"]:<9} {r["latency_median_ms"]:>10.2f} '
+                         f'{r["latency_p99_ms"]:>8.2f} {r["control_rate_hz"]:>8.1f} '
+                         f'{r["controller_cpu_per_s"]:>8.3f} '
+                         f'{r["controller_peak_rss_mib"]:>13.1f}')
     lines += ['', 'goals (ratios in this run):']
     lines += [f'  {k}: {v:.2f}' for k, v in result['goals'].items()]
     return '\n'.join(lines)
