@@ -20,7 +20,7 @@ import json
 import pytest
 
 from ament_support import skip_or_fail
-from wpfcbf_ros.cli.dds_support import MissingDependencyError
+from wpfcbf_ros.optional import MissingDependencyError
 from wpfcbf_ros.cli.main import main as wpfcbf
 from wpfcbf_ros.errors import ParameterError
 from wpfcbf_ros.fleet import executors
@@ -88,7 +88,7 @@ def test_a_missing_dask_says_how_to_install_it(monkeypatch, capsys):
         if name == 'distributed':
             raise ModuleNotFoundError("No module named 'distributed'", name='distributed')
         return real(name, *args)
-    monkeypatch.setattr(executors.importlib, 'import_module', no_dask)
+    monkeypatch.setattr(importlib, 'import_module', no_dask)
     with pytest.raises(MissingDependencyError, match=r"wpfcbf_ros\[cluster\]"):
         executors.run_tasks(abs, [1], scheduler='tcp://127.0.0.1:1')
     assert wpfcbf(['campaign', '--robots', '2', '--layouts', '1', '--scheduler',

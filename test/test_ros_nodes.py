@@ -119,20 +119,25 @@ def test_stage_switch_through_the_parameter_request_topic(executor):
     assert controller.logic.params['barrier.mu2'] == 0.5
 
 
-def test_a_request_with_one_bad_value_changes_nothing(executor):
+def _send_then_a_marker(executor, request):
+    """Publish ``request``, then a valid change of fcbf.gamma; return once that one took."""
     controller = add(executor, ControllerNode(namespace='robot_1'))
     helper = add(executor, rclpy.create_node('helper'))
     requests = helper.create_publisher(ParameterEvent, '/robot_1/controller/parameter_requests',
                                        10)
-    bad = _request('/robot_1/controller', ('stage', 'stage1'), ('barrier.mu2', 0.5),
-                   ('fcbf.rho', 3.0))
     marker = _request('/robot_1/controller', ('fcbf.gamma', 1.5))
 
     def marker_applied():
-        requests.publish(bad)
+        requests.publish(request)
         requests.publish(marker)
         return controller.get_parameter('fcbf.gamma').value == 1.5
     assert spin_until(executor, marker_applied)
+    return controller
+
+
+def test_a_request_with_one_bad_value_changes_nothing(executor):
+    controller = _send_then_a_marker(executor, _request(
+        '/robot_1/controller', ('stage', 'stage1'), ('barrier.mu2', 0.5), ('fcbf.rho', 3.0)))
     assert controller.get_parameter('stage').value == 'nominal'
     assert controller.logic.params['stage'] == 'nominal'
     assert controller.logic.params['barrier.mu2'] == 100.0
@@ -140,18 +145,8 @@ def test_a_request_with_one_bad_value_changes_nothing(executor):
 
 
 def test_a_request_for_another_node_is_refused(executor):
-    controller = add(executor, ControllerNode(namespace='robot_1'))
-    helper = add(executor, rclpy.create_node('helper'))
-    requests = helper.create_publisher(ParameterEvent, '/robot_1/controller/parameter_requests',
-                                       10)
-    other = _request('/robot_2/controller', ('stage', 'stage1'))
-    marker = _request('/robot_1/controller', ('fcbf.gamma', 1.5))
-
-    def marker_applied():
-        requests.publish(other)
-        requests.publish(marker)
-        return controller.get_parameter('fcbf.gamma').value == 1.5
-    assert spin_until(executor, marker_applied)
+    controller = _send_then_a_marker(executor, _request('/robot_2/controller',
+                                                        ('stage', 'stage1')))
     assert controller.logic.params['stage'] == 'nominal'
 
 

@@ -14,14 +14,11 @@
 
 """Import the Cyclone DDS transport for a subcommand, with a clear message when it is missing."""
 
-import importlib
 from types import ModuleType
 
-__all__ = ['MissingDependencyError', 'import_dds']
+from wpfcbf_ros.optional import import_optional
 
-
-class MissingDependencyError(RuntimeError):
-    """An optional dependency a subcommand needs is not installed."""
+__all__ = ['import_dds']
 
 
 def import_dds(module: str) -> ModuleType:
@@ -34,11 +31,7 @@ def import_dds(module: str) -> ModuleType:
         ``cyclonedds`` is not installed; the message says how to install it.
 
     """
-    try:
-        return importlib.import_module(f'wpfcbf_ros.dds.{module}')
-    except ModuleNotFoundError as exc:
-        if exc.name != 'cyclonedds' and not (exc.name or '').startswith('cyclonedds.'):
-            raise
-        raise MissingDependencyError(
-            "the DDS transport needs cyclonedds: python3 -m pip install 'wpfcbf_ros[dds]' "
-            '(or pip install cyclonedds)') from None
+    return import_optional(
+        f'wpfcbf_ros.dds.{module}', ('cyclonedds',),
+        "the DDS transport needs cyclonedds: python3 -m pip install 'wpfcbf_ros[dds]' "
+        '(or pip install cyclonedds)')

@@ -19,7 +19,7 @@ import sys
 from typing import List, Optional
 
 from wpfcbf_ros.cli import bench, campaign, case_study, fleet, node, robotarium
-from wpfcbf_ros.cli.dds_support import MissingDependencyError
+from wpfcbf_ros.optional import MissingDependencyError
 from wpfcbf_ros.errors import ParameterError
 
 __all__ = ['main']

@@ -22,10 +22,9 @@ of the tasks, so they do not depend on where or how many at a time the tasks ran
 """
 
 from concurrent.futures import as_completed, ProcessPoolExecutor
-import importlib
 from typing import Any, Callable, List, Optional, Sequence
 
-from wpfcbf_ros.cli.dds_support import MissingDependencyError
+from wpfcbf_ros.optional import import_optional
 from wpfcbf_ros.errors import ParameterError
 
 __all__ = ['CONNECT_TIMEOUT', 'run_tasks']
@@ -53,14 +52,10 @@ def _local(fn: Callable[[Any], Any], tasks: Sequence[Any], jobs: int,
 
 def _dask(fn: Callable[[Any], Any], tasks: Sequence[Any], address: str,
           done: Callable[[int, Any], None]) -> List[Any]:
-    try:
-        distributed = importlib.import_module('distributed')
-    except ModuleNotFoundError as exc:
-        if exc.name != 'distributed' and not (exc.name or '').startswith('dask'):
-            raise
-        raise MissingDependencyError(
-            "--scheduler needs Dask distributed: python3 -m pip install 'wpfcbf_ros[cluster]' "
-            "(or pip install 'dask[distributed]')") from None
+    distributed = import_optional(
+        'distributed', ('distributed', 'dask'),
+        "--scheduler needs Dask distributed: python3 -m pip install 'wpfcbf_ros[cluster]' "
+        "(or pip install 'dask[distributed]')")
     try:
         client = distributed.Client(address, timeout=CONNECT_TIMEOUT)
     except OSError as exc:

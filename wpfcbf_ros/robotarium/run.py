@@ -36,7 +36,7 @@ from typing import Any, Dict, List, Sequence
 
 import numpy as np
 
-from wpfcbf_ros.cli.dds_support import MissingDependencyError
+from wpfcbf_ros.optional import MissingDependencyError
 from wpfcbf_ros.fleet.config import FleetConfig
 from wpfcbf_ros.fleet.metrics import FleetOutcome, outcome_metrics, RobotOutcome
 from wpfcbf_ros.fleet.run import Recorder
