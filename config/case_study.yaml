@@ -22,6 +22,7 @@
     arena.margin: 0.1
     arena.gamma: 2.0
     deadlock.delta: 0.001
+    safety.distance: 0.2
 
 /**/controller:
   ros__parameters:
@@ -29,7 +30,6 @@
     fcbf.gamma: 1.0
     fcbf.rho: 0.5
     heading.mode: gradient
-    safety.distance: 0.2
     safety.gamma: 2.0
     safety.neighbour_radius: 1.0
     odom_timeout: 0.5

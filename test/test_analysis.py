@@ -21,7 +21,7 @@ import pytest
 
 from wpfcbf_ros import (heading_bound, lemma1_singular_state, mu_bounds, ParameterError,
                         singular_residual, virtual_point, WeightedPolarBarrier)
-from wpfcbf_ros.core.analysis import sample_domain
+from wpfcbf_ros.core.analysis import boundary_of_g, capacity_warning, fleet_capacity, sample_domain
 from wpfcbf_ros.core.angles import wrap_angle
 
 CASE = dict(kappa=1.22, sigma1=0.7, sigma2=0.2, sigma3=math.pi / 20, p=4, mu1=1.0, mu2=100.0)
@@ -137,3 +137,32 @@ def test_prop2_states_in_G_obey_the_heading_bound():
     assert inside.sum() > 1000
     error = np.abs(wrap_angle(phi - phi_term))[inside]
     assert np.max(error) <= heading_bound(b.sigma3, b.mu2, b.p)
+
+
+def test_the_capacity_of_the_case_study_g():
+    barrier = WeightedPolarBarrier(kappa=1.22, sigma1=0.7, sigma2=0.2, sigma3=math.pi / 20, p=4)
+    cap = fleet_capacity(barrier, 0.2, 0.05)
+    # area: the exact formula against a fine grid over the arena
+    gx, gy = np.meshgrid(np.linspace(-1.6, 1.6, 1601), np.linspace(-1.0, 1.0, 1001))
+    ok = barrier.is_defined(gx, gy)
+    inside = np.zeros(gx.shape, dtype=bool)
+    inside[ok] = barrier.omega(gx[ok], gy[ok]) <= barrier.abs_kappa
+    assert cap.area == pytest.approx(inside.sum() * (3.2 / 1600) * (2.0 / 1000), rel=5e-3)
+    outline = boundary_of_g(barrier)
+    assert np.allclose(barrier.omega(outline[:, 0], outline[:, 1]), barrier.abs_kappa)
+    assert cap.boundary_bound == int(cap.boundary_length // 0.2)
+    assert (round(cap.area, 3), round(cap.boundary_length, 2)) == (0.519, 3.27)
+    assert cap.boundary_bound == 16 and cap.packing_bound >= cap.boundary_bound
+    assert 6 <= cap.reliable_size < 10                    # campaigns: 6 arrive, 10 do not
+
+
+def test_a_fleet_beyond_capacity_is_warned_of_with_the_numbers():
+    barrier = WeightedPolarBarrier(kappa=1.22, sigma1=0.7, sigma2=0.2, sigma3=math.pi / 20, p=4)
+    assert capacity_warning(barrier, 0.2, 0.05, 6) == ''
+    text = capacity_warning(barrier, 0.2, 0.05, 10)
+    assert text.startswith('10 robots exceed') and '3.27 m' in text and 'barrier.sigma1' in text
+    bigger = WeightedPolarBarrier(kappa=1.22, sigma1=1.4, sigma2=0.2, sigma3=math.pi / 20, p=4)
+    assert fleet_capacity(bigger, 0.2, 0.05).reliable_size > fleet_capacity(
+        barrier, 0.2, 0.05).reliable_size
+    with pytest.raises(ParameterError, match='safety.distance'):
+        fleet_capacity(barrier, 0.0, 0.05)

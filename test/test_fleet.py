@@ -340,3 +340,14 @@ def test_large_fleets_find_the_same_collisions_with_a_tree():
     expected = {(a, b) for a, b in zip(i, j, strict=True) if d[a, b] < 0.135}
     assert set(pairs) == expected and expected
     assert distance == pytest.approx(d[i, j].min())
+
+
+def test_commands_warn_when_the_fleet_exceeds_what_g_holds(capsys):
+    assert wpfcbf(['campaign', '--robots', '10', '--layouts', '1', '--duration', '0.5',
+                   '--jobs', '1']) == 0
+    err = capsys.readouterr().err
+    assert 'wpfcbf: warning: 10 robots exceed what G reliably holds' in err
+    config = load_fleet_config()
+    assert config.capacity_warning() == ''
+    supervisor = SupervisorLogic(dict(config.supervisor, robots=tuple(f'r{i}' for i in range(12))))
+    assert supervisor.capacity_warning.startswith('12 robots exceed')

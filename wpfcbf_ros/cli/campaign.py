@@ -24,6 +24,7 @@ from typing import Any, Dict, List, Optional
 
 from wpfcbf_ros.cli.progress import progress_bar
 from wpfcbf_ros.fleet.campaign import run_campaign
+from wpfcbf_ros.cli.case_study import warn_capacity
 from wpfcbf_ros.fleet.config import load_fleet_config
 from wpfcbf_ros.fleet.sweep import parse_sweep, run_sweep, sweep_settings
 
@@ -97,6 +98,7 @@ def main(args: argparse.Namespace) -> int:
     axes = [parse_sweep(text) for text in args.sweep]
     total = args.layouts * len(sweep_settings(axes))
     config = load_fleet_config(args.params)
+    warn_capacity(config, args.robots)
     with progress_bar(total, 'layouts', 'layout') as bar:
         arrived = []
 

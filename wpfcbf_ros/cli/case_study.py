@@ -17,13 +17,15 @@
 import argparse
 from pathlib import Path
 import sys
+from typing import Optional
 
-from wpfcbf_ros.fleet.config import load_fleet_config
+from wpfcbf_ros.fleet.config import FleetConfig, load_fleet_config
 from wpfcbf_ros.fleet.metrics import (FleetOutcome, outcome_metrics, run_outcome, write_metrics,
                                       write_trajectories)
 from wpfcbf_ros.fleet.run import perturbed, run_fleet
 
-__all__ = ['add_arguments', 'add_run_arguments', 'main', 'print_progress', 'write_outputs']
+__all__ = ['add_arguments', 'add_run_arguments', 'main', 'print_progress', 'warn_capacity',
+           'write_outputs']
 
 
 def add_run_arguments(parser: argparse.ArgumentParser, out: str, out_note: str = '') -> None:
@@ -45,6 +47,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument('--animate', action='store_true', help='also write case_study.gif')
 
 
+def warn_capacity(config: FleetConfig, robots: Optional[int] = None) -> None:
+    """Print, on stderr, the warning when the fleet exceeds what G reliably holds."""
+    warning = config.capacity_warning(robots)
+    if warning:
+        print(f'wpfcbf: warning: {warning}', file=sys.stderr)
+
+
 def print_progress(t: float, converged: int, robots: int) -> None:
     """Rewrite the progress line on stderr: simulated time and converged robots."""
     sys.stderr.write(f'\r  t = {t:5.1f} s   converged {converged}/{robots}')
@@ -54,6 +63,7 @@ def print_progress(t: float, converged: int, robots: int) -> None:
 def main(args: argparse.Namespace) -> int:
     """Run the case study and write metrics.json, trajectories.csv and the figure."""
     config = perturbed(load_fleet_config(args.params), args.seed)
+    warn_capacity(config)
     print(f'case study: {len(config.robots)} robots, parameters from {config.source}')
     run = run_fleet(config, args.duration, progress=print_progress)
     sys.stderr.write('\n')

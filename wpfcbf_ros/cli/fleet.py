@@ -18,7 +18,8 @@ import argparse
 import sys
 from typing import Dict, List, Tuple
 
-from wpfcbf_ros.cli.case_study import add_run_arguments, print_progress, write_outputs
+from wpfcbf_ros.cli.case_study import (add_run_arguments, print_progress, warn_capacity,
+                                       write_outputs)
 from wpfcbf_ros.cli.dds_support import import_dds
 from wpfcbf_ros.dds.faults import parse_fault
 from wpfcbf_ros.fleet.config import default_params_file, load_fleet_config
@@ -57,6 +58,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def main(args: argparse.Namespace) -> int:
     """Run the fleet; write metrics.json, trajectories.csv and the figure to ``--out``."""
     params = args.params or default_params_file()
+    warn_capacity(load_fleet_config(params))
     if args.transport == 'inprocess':
         if args.inject:
             print('wpfcbf fleet: error: --inject needs --transport dds', file=sys.stderr)

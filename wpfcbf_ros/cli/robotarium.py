@@ -19,6 +19,7 @@ from pathlib import Path
 import sys
 
 from wpfcbf_ros.errors import ParameterError
+from wpfcbf_ros.cli.case_study import warn_capacity
 from wpfcbf_ros.fleet.config import load_fleet_config
 from wpfcbf_ros.fleet.metrics import write_metrics, write_trajectories
 from wpfcbf_ros.robotarium.export import export_submission, ExportError
@@ -63,6 +64,7 @@ def export_main(args: argparse.Namespace) -> int:
     if args.robots is not None and args.robots < 1:
         raise ParameterError('--robots', f'expected at least 1, got {args.robots}')
     config = load_fleet_config(args.params, robots=args.robots)
+    warn_capacity(config)
     files = export_submission(config, args.out, args.duration)
     print(f'robotarium export: {len(config.robots)} robots, parameters from {config.source}')
     print(f'wrote {args.out}/: {", ".join(f.name for f in files)}')

@@ -14,6 +14,7 @@
 
 """Section IV of the paper: heading bound, domain D, bounds on mu, the singular set."""
 
+import functools
 import math
 from typing import Dict, NamedTuple, Tuple
 
@@ -25,8 +26,13 @@ from wpfcbf_ros.core.barrier import virtual_point, WeightedPolarBarrier
 from wpfcbf_ros.errors import ParameterError
 
 __all__ = [
+    'RELIABLE_FRACTION',
+    'Capacity',
     'DomainSampling',
     'SingularTest',
+    'boundary_of_g',
+    'capacity_warning',
+    'fleet_capacity',
     'heading_bound',
     'lemma1_singular_state',
     'mu_bounds',
@@ -191,3 +197,121 @@ def lemma1_singular_state(barrier: WeightedPolarBarrier, x: float,
     grad = barrier.omega_gradient(x, y)
     phi = float(wrap_angle(math.atan2(float(grad[1]), float(grad[0])) + math.pi / 2.0))
     return (float(x), float(y), phi, phi)
+
+
+#: The reliable fleet size as a fraction of the boundary bound, fitted to campaigns (README).
+RELIABLE_FRACTION = 0.44
+
+
+class Capacity(NamedTuple):
+    """How many robots the target set G holds (see :func:`fleet_capacity`)."""
+
+    area: float
+    boundary_length: float
+    packing_bound: int
+    boundary_bound: int
+    reliable_size: int
+
+
+def boundary_of_g(barrier: WeightedPolarBarrier, points: int = 4096) -> np.ndarray:
+    """
+    Return ``points`` points (points, 2) on the boundary of G's position part, in order.
+
+    The boundary is the p-circle ``|a|^p + |b|^p = |kappa|^p`` of Definition 2 mapped back:
+    ``R_G = 1 + sigma2 a``, ``theta_G = theta_0 + sigma1 b``, ``r_x = R_G cos(theta_G) / |kappa|``,
+    ``r_y = (sign(kappa) R_G sin(theta_G) - 1) / kappa``. It is a closed curve (the last point is
+    the first).
+    """
+    k, p = barrier.abs_kappa, barrier.p
+    t = np.linspace(0.0, 2.0 * math.pi, points)
+    c, s = np.cos(t), np.sin(t)
+    norm = (np.abs(c) ** p + np.abs(s) ** p) ** (1.0 / p)
+    a, b = k * c / norm, k * s / norm
+    radius = 1.0 + barrier.sigma2 * a
+    theta = barrier.theta0 + barrier.sigma1 * b
+    x = radius * np.cos(theta) / k
+    y = (math.copysign(1.0, barrier.kappa) * radius * np.sin(theta) - 1.0) / barrier.kappa
+    return np.stack((x, y), axis=-1)
+
+
+def _lattice_count(barrier: WeightedPolarBarrier, spacing: float, outline: np.ndarray) -> int:
+    """Return the most points of a hexagonal lattice of ``spacing`` inside G (a packing)."""
+    lo, hi = outline.min(axis=0), outline.max(axis=0)
+    extent = float(np.max(hi - lo)) + 2.0 * spacing
+    n = int(extent / spacing) + 2
+    i, j = np.meshgrid(np.arange(-n, n + 1), np.arange(-n, n + 1))
+    base = np.stack(((i + 0.5 * j) * spacing, j * spacing * math.sqrt(3.0) / 2.0), -1)
+    base = base.reshape(-1, 2)
+    centre = 0.5 * (lo + hi)
+    best = 0
+    for angle in np.linspace(0.0, math.pi / 3.0, 12, endpoint=False):
+        rot = np.array([[math.cos(angle), -math.sin(angle)], [math.sin(angle), math.cos(angle)]])
+        pts = base @ rot.T + centre
+        for dx in np.linspace(0.0, spacing, 6, endpoint=False):
+            for dy in np.linspace(0.0, spacing, 6, endpoint=False):
+                x, y = pts[:, 0] + dx, pts[:, 1] + dy
+                ok = barrier.is_defined(x, y)
+                inside = np.zeros(len(x), dtype=bool)
+                inside[ok] = barrier.omega(x[ok], y[ok]) <= barrier.abs_kappa
+                best = max(best, int(np.count_nonzero(inside)))
+    return best
+
+
+def fleet_capacity(barrier: WeightedPolarBarrier, safety_distance: float, l: float  # noqa: E741
+                   ) -> Capacity:
+    """
+    Return how many robots, whose virtual points keep ``safety_distance``, G holds.
+
+    Returns
+    -------
+    Capacity
+        ``area`` of G's position part (m², exact: ``sigma1 sigma2 A_p(|kappa|) / kappa^2`` with
+        ``A_p(K) = 4 Gamma(1 + 1/p)^2 / Gamma(1 + 2/p) K^2`` the area of the p-ball),
+        ``boundary_length`` (m, from :func:`boundary_of_g`), ``packing_bound``: the most virtual
+        points ``safety_distance`` apart that a hexagonal lattice puts inside G (a packing that
+        exists; the true maximum may be a little higher), ``boundary_bound``: the most points
+        ``safety_distance`` apart on the boundary (its length over the distance), and
+        ``reliable_size``: the largest fleet whose campaigns arrive in at least 95% of random
+        layouts, as ``RELIABLE_FRACTION`` of the boundary bound (fitted to campaigns of the case
+        study's G; the README says how). ``l`` places the virtual point and is checked only.
+
+    Raises
+    ------
+    ParameterError
+        ``safety_distance`` or ``l`` is not positive.
+
+    """
+    if not safety_distance > 0.0:
+        raise ParameterError('safety.distance', f'expected > 0, got {safety_distance!r}')
+    if not l > 0.0:
+        raise ParameterError('nid.l', f'expected > 0, got {l!r}')
+    return _capacity(barrier.kappa, barrier.sigma1, barrier.sigma2, barrier.p,
+                     float(safety_distance))
+
+
+@functools.lru_cache(maxsize=32)
+def _capacity(kappa: float, sigma1: float, sigma2: float, p: int, distance: float) -> Capacity:
+    barrier = WeightedPolarBarrier(kappa, sigma1, sigma2, 1.0, p)
+    safety_distance = distance
+    k = barrier.abs_kappa
+    ball = 4.0 * math.gamma(1.0 + 1.0 / p) ** 2 / math.gamma(1.0 + 2.0 / p) * k * k
+    area = barrier.sigma1 * barrier.sigma2 * ball / (k * k)
+    outline = boundary_of_g(barrier)
+    length = float(np.sum(np.hypot(*np.diff(outline, axis=0).T)))
+    boundary = int(length // safety_distance)
+    return Capacity(area, length, _lattice_count(barrier, safety_distance, outline), boundary,
+                    max(1, int(RELIABLE_FRACTION * boundary)))
+
+
+def capacity_warning(barrier: WeightedPolarBarrier, safety_distance: float, l: float,  # noqa: E741
+                     robots: int) -> str:
+    """Return a warning when ``robots`` exceed G's reliable size (an empty string otherwise)."""
+    cap = fleet_capacity(barrier, safety_distance, l)
+    if robots <= cap.reliable_size:
+        return ''
+    return (f'{robots} robots exceed what G reliably holds: {cap.reliable_size} (G has an area of '
+            f'{cap.area:.3f} m2 and a boundary {cap.boundary_length:.2f} m long, room for '
+            f'{cap.boundary_bound} virtual points {safety_distance:g} m apart on it and about '
+            f'{cap.packing_bound} inside); random fleets this large often stall before all '
+            f'arrive. A larger G holds more: raise barrier.sigma1 (its length, about 2 sigma1) '
+            f'or barrier.sigma2 (its thickness, 2 sigma2); barrier.kappa only bends it')

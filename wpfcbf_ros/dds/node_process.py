@@ -98,6 +98,8 @@ def run_node(kind: str, params_file: Optional[Path], name: Optional[str] = None,
         signal.signal(sig, lambda *_: node.request_stop())
     shutdown = isinstance(logic, SupervisorLogic) and logic.params['shutdown_on_converged']
     log(f'running over DDS ({len(logic.subscriptions())} subscriptions)')
+    if isinstance(logic, SupervisorLogic) and logic.capacity_warning:
+        log(f'warning: {logic.capacity_warning}')
     if isinstance(logic, SimulatorLogic):
         node.publish(logic.start())
     started = time.monotonic()

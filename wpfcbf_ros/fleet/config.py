@@ -26,6 +26,8 @@ from pathlib import Path
 import sys
 from typing import Any, Dict, Optional, Tuple, Union
 
+from wpfcbf_ros.control.controller import barrier_from_parameters
+from wpfcbf_ros.core.analysis import capacity_warning
 from wpfcbf_ros.errors import ParameterError
 from wpfcbf_ros.fleet.launch_plan import (controller_fqn, fleet_nodes, SIMULATOR_FQN,
                                           SUPERVISOR_FQN)
@@ -75,6 +77,12 @@ class FleetConfig:
     def robots(self) -> Tuple[str, ...]:
         """Return the robot names, in order."""
         return tuple(self.simulator['robots'])
+
+    def capacity_warning(self, robots: Optional[int] = None) -> str:
+        """Return the warning when ``robots`` (default: this fleet's) exceed what G holds."""
+        p = next(iter(self.controllers.values()))
+        return capacity_warning(barrier_from_parameters(p), p['safety.distance'], p['nid.l'],
+                                len(self.robots) if robots is None else robots)
 
 
 def load_fleet_config(path: Optional[Union[str, Path]] = None,

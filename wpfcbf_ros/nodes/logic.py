@@ -25,7 +25,8 @@ from dataclasses import dataclass
 import math
 from typing import Any, Callable, Dict, List, Mapping, Optional, Tuple
 
-from wpfcbf_ros.control.controller import FcbfController
+from wpfcbf_ros.control.controller import barrier_from_parameters, FcbfController
+from wpfcbf_ros.core.analysis import capacity_warning
 from wpfcbf_ros.errors import ParameterError
 from wpfcbf_ros.fleet.algorithm1 import Algorithm1, resolve_mu_safe
 from wpfcbf_ros.fleet.launch_plan import controller_fqn
@@ -259,6 +260,10 @@ class SupervisorLogic:
         self.params = validate_parameters(SUPERVISOR, params, strict=strict)
         self.algorithm = Algorithm1(self.params['robots'], self.params['mu_large'],
                                     resolve_mu_safe(self.params), self.params['deadlock.delta'])
+        #: Non-empty when the fleet exceeds what G reliably holds (logged at start).
+        self.capacity_warning = capacity_warning(
+            barrier_from_parameters(self.params), self.params['safety.distance'],
+            self.params['nid.l'], len(self.params['robots']))
         self.switches: List[Any] = []
         #: The last switch sent to each robot and when; resent while the robot reports another.
         self._sent: Dict[str, Tuple[ParameterChange, float]] = {}

@@ -232,6 +232,9 @@ SUPERVISOR = _table(
               'controllers); in process and over DDS always the topic',
               choices=('service', 'topic'), read_only=True),
     ParamSpec('shutdown_on_converged', 'bool', False, 'exit once every robot has converged'),
+    ParamSpec('safety.distance', 'double', 0.2, 'the controllers\' safety distance, for the '
+              'warning when the fleet exceeds what G holds (m)', minimum=0.0,
+              exclusive_minimum=True),
     USE_SIM_TIME,
     *BARRIER.values(),
 )

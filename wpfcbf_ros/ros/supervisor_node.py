@@ -69,6 +69,8 @@ class SupervisorNode(Node):
             self.create_subscription(DiagnosticStatus, status_topic(r), self.status_callback, 10)
             for r in params['robots']]
         self.timer = self.create_timer(1.0 / params['rate_hz'], self.timer_callback)
+        if self.logic.capacity_warning:
+            self.get_logger().warning(self.logic.capacity_warning)
         self.get_logger().info(
             f'Algorithm 1 over {len(params["robots"])} robots: mu_large = '
             f'{params["mu_large"]:g}, mu_safe = {self.logic.algorithm.mu_safe:.3g}')
