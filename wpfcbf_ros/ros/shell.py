@@ -33,8 +33,8 @@ from wpfcbf_ros.params.yaml_file import check_node_keys, merge_sources, node_ove
 from wpfcbf_ros.ros import stop
 from wpfcbf_ros.ros.parameters import declare_from_schema
 
-__all__ = ['EndpointTypeCheck', 'StartError', 'build_logic', 'fixed_parameters', 'node_seconds',
-           'run', 'steady_timer']
+__all__ = ['EndpointTypeCheck', 'StartError', 'build_logic', 'check_ros_arguments',
+           'fixed_parameters', 'node_seconds', 'run', 'steady_timer']
 
 #: The longest the spin loop waits before it looks at the stop flag again (s).
 SPIN_PERIOD = 0.05
@@ -104,7 +104,7 @@ def steady_timer(node: Node, period: float, callback: Callable[[], None]) -> Tim
 
 class EndpointTypeCheck:
     """
-    Warn, once per type, when the other side of a topic uses another message type.
+    Log an error, once per type, when the other side of a topic uses another message type.
 
     DDS does not match a Twist publisher with a TwistStamped subscription, and neither side
     hears of it: a robot then never moves and nothing says why. ``side`` is ``publishers`` (a
