@@ -18,7 +18,7 @@ The case study under ROS 2: the simulator, N namespaced controllers and the supe
     ros2 launch wpfcbf_ros case_study.launch.py [params_file:=FILE] [num_robots:=N]
         [shutdown_on_converged:=true] [use_sim_time:=false]
 
-The nodes and their per-node values come from ``wpfcbf_ros.fleet.launch_plan.fleet_nodes``, the
+The nodes and their per-node values come from ``wpfcbf_ros.runs.launch_plan.fleet_nodes``, the
 one list that the in-process and DDS runs and the rclpy fleet test use too: robot names and
 initial poses from the parameter file (the simulator's ``robots`` and ``initial_poses``), the
 first ``num_robots`` of them, each controller as ``/<robot>/controller`` with ``robot_name``,
@@ -35,7 +35,7 @@ from launch.substitutions import LaunchConfiguration, PathJoinSubstitution
 from launch_ros.actions import Node
 from launch_ros.substitutions import FindPackageShare
 
-from wpfcbf_ros.fleet.launch_plan import fleet_nodes
+from wpfcbf_ros.runs.launch_plan import fleet_nodes
 from wpfcbf_ros.params.yaml_file import load_parameter_file
 
 

@@ -23,10 +23,10 @@ from ament_support import skip_or_fail
 from wpfcbf_ros.optional import MissingDependencyError
 from wpfcbf_ros.cli.main import main as wpfcbf
 from wpfcbf_ros.errors import ParameterError
-from wpfcbf_ros.fleet import executors
-from wpfcbf_ros.fleet.campaign import DETAIL_FIELDS, run_campaign
-from wpfcbf_ros.fleet.config import load_fleet_config
-from wpfcbf_ros.fleet.sweep import parse_sweep, run_sweep, sweep_settings
+from wpfcbf_ros.runs import executors
+from wpfcbf_ros.runs.campaign import DETAIL_FIELDS, run_campaign
+from wpfcbf_ros.runs.config import load_fleet_config
+from wpfcbf_ros.runs.sweep import parse_sweep, run_sweep, sweep_settings
 
 SMALL = {'robots': 3, 'layouts': 3, 'seed': 11, 'duration': 25.0, 'resolution': True}
 

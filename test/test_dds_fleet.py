@@ -35,7 +35,7 @@ require('cyclonedds')
 launcher = require('wpfcbf_ros.dds.fleet_launcher')
 
 from wpfcbf_ros.cli.main import main as wpfcbf  # noqa: E402
-from wpfcbf_ros.fleet.config import default_params_file, load_fleet_config  # noqa: E402
+from wpfcbf_ros.runs.config import default_params_file, load_fleet_config  # noqa: E402
 
 CONFIG = load_fleet_config()
 CMD_TIMEOUT = CONFIG.simulator['cmd_timeout']

@@ -24,8 +24,8 @@ from wpfcbf_ros import FcbfController
 from wpfcbf_ros.cli.main import main as wpfcbf
 from wpfcbf_ros.control.deadlock import DETOUR, NONE, STALLED, StallDetector
 from wpfcbf_ros.fleet.batch import FleetController
-from wpfcbf_ros.fleet.campaign import random_layout, run_campaign
-from wpfcbf_ros.fleet.config import load_fleet_config
+from wpfcbf_ros.runs.campaign import random_layout, run_campaign
+from wpfcbf_ros.runs.config import load_fleet_config
 from wpfcbf_ros.fleet.simulator import UnicycleFleet
 from wpfcbf_ros.nodes import SupervisorLogic
 from wpfcbf_ros.nodes.messages import ControllerStatus

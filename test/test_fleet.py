@@ -25,9 +25,9 @@ from wpfcbf_ros import ParameterError, WeightedPolarBarrier
 from wpfcbf_ros.cli.main import main as wpfcbf
 from wpfcbf_ros.core.analysis import mu_bounds
 from wpfcbf_ros.fleet.algorithm1 import Algorithm1, resolve_mu_safe
-from wpfcbf_ros.fleet.config import load_fleet_config
-from wpfcbf_ros.fleet.metrics import fleet_metrics
-from wpfcbf_ros.fleet.run import perturbed, run_fleet
+from wpfcbf_ros.runs.config import load_fleet_config
+from wpfcbf_ros.runs.metrics import fleet_metrics
+from wpfcbf_ros.runs.run import perturbed, run_fleet
 from wpfcbf_ros.fleet.simulator import UnicycleFleet
 from wpfcbf_ros.nodes import ControllerLogic, InProcessBus, SupervisorLogic
 from wpfcbf_ros.nodes.messages import (ControllerStatus, FleetEvents, FleetStatus, Odometry,

@@ -24,7 +24,7 @@ import pytest
 
 from wpfcbf_ros.cli.main import main
 from wpfcbf_ros.errors import ParameterError
-from wpfcbf_ros.fleet.config import load_fleet_config
+from wpfcbf_ros.runs.config import load_fleet_config
 from wpfcbf_ros.robotarium import export
 from wpfcbf_ros.robotarium.export import (export_submission, exported_modules, exported_name,
                                           ExportError, module_path, rewrite_module)
@@ -47,7 +47,7 @@ def test_the_export_is_the_closure_of_the_controller_and_algorithm1():
                    'barrier', 'angles', 'analysis', 'algorithm1', 'errors', 'schema', 'validate'):
         assert any(m.endswith('.' + needed) for m in modules), needed
     for left_out in ('wpfcbf_ros.control.qp', 'wpfcbf_ros.params.yaml_file',
-                     'wpfcbf_ros.fleet.config', 'wpfcbf_ros.fleet.batch'):
+                     'wpfcbf_ros.runs.config', 'wpfcbf_ros.fleet.batch'):
         assert left_out not in modules
 
 
@@ -74,7 +74,7 @@ def test_rewrite_turns_package_imports_into_flat_ones():
     ('import osqp', 'imports osqp'),
     ('import yaml', 'imports yaml'),
     ('from rclpy.node import Node', 'imports rclpy'),
-    ('from wpfcbf_ros.fleet.config import FleetConfig', 'not exported'),
+    ('from wpfcbf_ros.runs.config import FleetConfig', 'not exported'),
 ])
 def test_rewrite_refuses_what_the_robotarium_cannot_run(line, match):
     with pytest.raises(ExportError, match=match):

@@ -33,8 +33,8 @@ import pytest
 
 from ament_support import skip_or_fail
 from wpfcbf_ros.cli.main import main
-from wpfcbf_ros.fleet.campaign import random_layout
-from wpfcbf_ros.fleet.config import load_fleet_config
+from wpfcbf_ros.runs.campaign import random_layout
+from wpfcbf_ros.runs.config import load_fleet_config
 from wpfcbf_ros.robotarium.export import export_submission
 from wpfcbf_ros.robotarium.limits import ROBOTARIUM
 from wpfcbf_ros.robotarium.run import NO_ERRORS, rps_messages

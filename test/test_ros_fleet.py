@@ -25,7 +25,7 @@ exits 0 on SIGINT.
 from pathlib import Path
 
 from ros_support import FleetListener, launch_command, Processes, require_rclpy
-from wpfcbf_ros.fleet.launch_plan import fleet_nodes
+from wpfcbf_ros.runs.launch_plan import fleet_nodes
 from wpfcbf_ros.params.yaml_file import load_parameter_file
 
 rclpy = require_rclpy()

@@ -26,7 +26,7 @@ import pytest
 
 from dds_support import require
 from ros_support import (dds_command, FleetListener, launch_command, Processes, require_rclpy)
-from wpfcbf_ros.fleet.launch_plan import fleet_nodes
+from wpfcbf_ros.runs.launch_plan import fleet_nodes
 from wpfcbf_ros.nodes.status_codec import fleet_status_from_pairs, status_from_pairs
 from wpfcbf_ros.params.yaml_file import load_parameter_file
 

@@ -23,10 +23,10 @@ import sys
 from typing import Any, Dict, List, Optional
 
 from wpfcbf_ros.cli.progress import progress_bar
-from wpfcbf_ros.fleet.campaign import run_campaign
+from wpfcbf_ros.runs.campaign import run_campaign
 from wpfcbf_ros.cli.case_study import warn_capacity
-from wpfcbf_ros.fleet.config import load_fleet_config
-from wpfcbf_ros.fleet.sweep import parse_sweep, run_sweep, sweep_settings
+from wpfcbf_ros.runs.config import load_fleet_config
+from wpfcbf_ros.runs.sweep import parse_sweep, run_sweep, sweep_settings
 
 __all__ = ['add_arguments', 'main']
 

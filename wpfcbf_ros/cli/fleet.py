@@ -22,9 +22,9 @@ from wpfcbf_ros.cli.case_study import (add_run_arguments, print_progress, warn_c
                                        write_outputs)
 from wpfcbf_ros.cli.dds_support import import_dds
 from wpfcbf_ros.dds.faults import parse_fault
-from wpfcbf_ros.fleet.config import default_params_file, load_fleet_config
-from wpfcbf_ros.fleet.metrics import run_outcome
-from wpfcbf_ros.fleet.run import run_fleet
+from wpfcbf_ros.runs.config import default_params_file, load_fleet_config
+from wpfcbf_ros.runs.metrics import run_outcome
+from wpfcbf_ros.runs.run import run_fleet
 
 __all__ = ['add_arguments', 'main']
 

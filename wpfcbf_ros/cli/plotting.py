@@ -24,8 +24,8 @@ import numpy as np
 
 from wpfcbf_ros.control.controller import barrier_from_parameters
 from wpfcbf_ros.core.angles import wrap_angle
-from wpfcbf_ros.fleet.metrics import FleetOutcome
-from wpfcbf_ros.fleet.run import COLUMNS
+from wpfcbf_ros.runs.metrics import FleetOutcome
+from wpfcbf_ros.runs.run import COLUMNS
 
 __all__ = ['plot_case_study', 'write_animation']
 

@@ -20,8 +20,8 @@ import sys
 
 from wpfcbf_ros.errors import ParameterError
 from wpfcbf_ros.cli.case_study import warn_capacity
-from wpfcbf_ros.fleet.config import load_fleet_config
-from wpfcbf_ros.fleet.metrics import write_metrics, write_trajectories
+from wpfcbf_ros.runs.config import load_fleet_config
+from wpfcbf_ros.runs.metrics import write_metrics, write_trajectories
 from wpfcbf_ros.robotarium.export import export_submission, ExportError
 from wpfcbf_ros.robotarium.limits import ROBOTARIUM
 from wpfcbf_ros.robotarium.run import (describe, load_parameters, run_metrics, run_outcome,

@@ -27,12 +27,11 @@ from cyclonedds.core import Policy, Qos
 from cyclonedds.util import duration
 
 from wpfcbf_ros.dds import ros_types as ros
-from wpfcbf_ros.fleet.launch_plan import controller_fqn
 from wpfcbf_ros.nodes.messages import Clock, Odometry, ParameterChange, Velocity
 from wpfcbf_ros.nodes.status_codec import (Diagnostic, events_diagnostic, events_from_pairs,
                                            fleet_status_diagnostic, fleet_status_from_pairs,
                                            status_diagnostic, status_from_pairs)
-from wpfcbf_ros.nodes.topics import CLOCK_TOPIC, EVENTS_TOPIC, FLEET_STATUS_TOPIC
+from wpfcbf_ros.nodes.topics import CLOCK_TOPIC, controller_fqn, EVENTS_TOPIC, FLEET_STATUS_TOPIC
 from wpfcbf_ros.nodes.wire import (base_frame, fill_odometry, fill_twist, read_odometry,
                                    read_velocity, seconds_to_stamp, stamp_to_seconds)
 

@@ -39,8 +39,8 @@ from wpfcbf_ros.dds.observer import FleetObserver
 from wpfcbf_ros.dds.node_process import PARENT_ENV
 from wpfcbf_ros.dds.participant import open_participant
 from wpfcbf_ros.dds.runtime import DdsNode
-from wpfcbf_ros.fleet.config import load_fleet_config
-from wpfcbf_ros.fleet.metrics import FleetOutcome
+from wpfcbf_ros.runs.config import load_fleet_config
+from wpfcbf_ros.runs.metrics import FleetOutcome
 
 __all__ = ['DdsFleetRun', 'FleetProcesses', 'LaunchError', 'ScheduledAction', 'run_fleet_dds']
 

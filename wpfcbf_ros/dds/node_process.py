@@ -33,7 +33,7 @@ from wpfcbf_ros.dds.faults import FaultPlan
 from wpfcbf_ros.dds.participant import open_participant
 from wpfcbf_ros.dds.runtime import DdsNode, stderr_logger
 from wpfcbf_ros.errors import ParameterError
-from wpfcbf_ros.fleet.config import load_fleet_config
+from wpfcbf_ros.runs.config import load_fleet_config
 from wpfcbf_ros.nodes.logic import ControllerLogic, SimulatorLogic, SupervisorLogic
 
 __all__ = ['NODE_KINDS', 'PARENT_ENV', 'build_logic', 'run_node']

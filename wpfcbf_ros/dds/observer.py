@@ -28,9 +28,9 @@ from typing import Any, Callable, Dict, List, Set, Tuple
 
 import numpy as np
 
-from wpfcbf_ros.fleet.config import FleetConfig
-from wpfcbf_ros.fleet.metrics import FleetOutcome, RobotOutcome
-from wpfcbf_ros.fleet.run import Recorder
+from wpfcbf_ros.runs.config import FleetConfig
+from wpfcbf_ros.runs.metrics import FleetOutcome, RobotOutcome
+from wpfcbf_ros.runs.run import Recorder
 from wpfcbf_ros.fleet.simulator import collision_centres
 from wpfcbf_ros.nodes.messages import ControllerStatus, FleetStatus, Odometry, ParameterChange
 from wpfcbf_ros.nodes.topics import FLEET_STATUS_TOPIC, odom_topic, parameter_topic

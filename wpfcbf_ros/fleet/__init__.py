@@ -12,7 +12,7 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""The fleet: simulator, Algorithm 1, case study runs and their metrics."""
+"""The fleet models: the simulator, Algorithm 1 and the batch controller (runners: ``runs/``)."""
 
 from wpfcbf_ros.fleet.algorithm1 import Algorithm1, resolve_mu_safe, StageSwitch
 from wpfcbf_ros.fleet.simulator import StepReport, UnicycleFleet

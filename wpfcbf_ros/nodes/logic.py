@@ -29,11 +29,10 @@ from wpfcbf_ros.control.controller import barrier_from_parameters, FcbfControlle
 from wpfcbf_ros.core.analysis import capacity_warning
 from wpfcbf_ros.errors import ParameterError
 from wpfcbf_ros.fleet.algorithm1 import Algorithm1, resolve_mu_safe
-from wpfcbf_ros.fleet.launch_plan import controller_fqn
 from wpfcbf_ros.fleet.simulator import StepReport, UnicycleFleet
 from wpfcbf_ros.nodes.messages import (Clock, ControllerStatus, FleetEvents, FleetStatus,
                                        Odometry, ParameterChange, Velocity)
-from wpfcbf_ros.nodes.topics import (CLOCK_TOPIC, cmd_vel_topic, EVENTS_TOPIC,
+from wpfcbf_ros.nodes.topics import (CLOCK_TOPIC, cmd_vel_topic, controller_fqn, EVENTS_TOPIC,
                                      FLEET_STATUS_TOPIC, odom_topic, parameter_topic,
                                      status_topic)
 from wpfcbf_ros.params.schema import SUPERVISOR

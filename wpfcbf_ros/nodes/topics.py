@@ -19,6 +19,7 @@ __all__ = [
     'EVENTS_TOPIC',
     'FLEET_STATUS_TOPIC',
     'cmd_vel_topic',
+    'controller_fqn',
     'odom_topic',
     'parameter_topic',
     'status_topic',
@@ -30,6 +31,11 @@ CLOCK_TOPIC = '/clock'
 EVENTS_TOPIC = '/fleet/events'
 #: The supervisor's stages of every robot.
 FLEET_STATUS_TOPIC = '/fleet/status'
+
+
+def controller_fqn(robot: str) -> str:
+    """Return the fully qualified name of ``robot``'s controller node."""
+    return f'/{robot}/controller'
 
 
 def odom_topic(robot: str) -> str:

@@ -42,7 +42,7 @@ import numpy as np
 import wpfcbf_ros
 from wpfcbf_ros.errors import ParameterError
 from wpfcbf_ros.fleet.algorithm1 import resolve_mu_safe
-from wpfcbf_ros.fleet.config import FleetConfig
+from wpfcbf_ros.runs.config import FleetConfig
 from wpfcbf_ros.robotarium.limits import ROBOTARIUM
 
 __all__ = ['PREFIX', 'ROOTS', 'ExportError', 'export_submission', 'exported_modules',
@@ -364,7 +364,7 @@ def export_submission(config: FleetConfig, out: Path, duration: float,
     Parameters
     ----------
     config : FleetConfig
-        The fleet (:func:`~wpfcbf_ros.fleet.config.load_fleet_config`).
+        The fleet (:func:`~wpfcbf_ros.runs.config.load_fleet_config`).
     out : Path
         Output folder, created if needed; earlier exported files in it are replaced.
     duration : float

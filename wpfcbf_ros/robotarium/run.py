@@ -37,9 +37,9 @@ from typing import Any, Dict, List, Sequence
 import numpy as np
 
 from wpfcbf_ros.optional import MissingDependencyError
-from wpfcbf_ros.fleet.config import FleetConfig
-from wpfcbf_ros.fleet.metrics import FleetOutcome, outcome_metrics, RobotOutcome
-from wpfcbf_ros.fleet.run import Recorder
+from wpfcbf_ros.runs.config import FleetConfig
+from wpfcbf_ros.runs.metrics import FleetOutcome, outcome_metrics, RobotOutcome
+from wpfcbf_ros.runs.run import Recorder
 from wpfcbf_ros.robotarium.limits import ROBOTARIUM
 
 __all__ = ['NO_ERRORS', 'RpsRun', 'SubmissionError', 'describe', 'load_parameters', 'require_rps',

@@ -42,9 +42,9 @@ from geometry_msgs.msg import Twist
 from nav_msgs.msg import Odometry
 import yaml
 
-from wpfcbf_ros.fleet.campaign import random_layout
-from wpfcbf_ros.fleet.config import default_params_file, load_fleet_config
-from wpfcbf_ros.fleet.launch_plan import fleet_nodes
+from wpfcbf_ros.runs.campaign import random_layout
+from wpfcbf_ros.runs.config import default_params_file, load_fleet_config
+from wpfcbf_ros.runs.launch_plan import fleet_nodes
 from wpfcbf_ros.params.yaml_file import load_parameter_file
 
 __all__ = ['node_figures']

@@ -33,11 +33,11 @@ from rclpy.parameter import Parameter
 from rclpy.parameter_client import AsyncParameterClient
 from rclpy.task import Future
 
-from wpfcbf_ros.fleet.launch_plan import controller_fqn
 from wpfcbf_ros.nodes.logic import SupervisorLogic
 from wpfcbf_ros.nodes.messages import FleetStatus, ParameterChange
 from wpfcbf_ros.nodes.status_codec import fleet_status_diagnostic, status_from_pairs
-from wpfcbf_ros.nodes.topics import FLEET_STATUS_TOPIC, parameter_topic, status_topic
+from wpfcbf_ros.nodes.topics import (controller_fqn, FLEET_STATUS_TOPIC, parameter_topic,
+                                     status_topic)
 from wpfcbf_ros.params.schema import SUPERVISOR
 from wpfcbf_ros.ros.conversions import diagnostic
 from wpfcbf_ros.ros.parameters import validation_callback

@@ -26,10 +26,10 @@ import time
 from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple
 
 from wpfcbf_ros.errors import ParameterError
-from wpfcbf_ros.fleet.campaign import LayoutResult, LayoutTask, run_layout_task, summarise, \
+from wpfcbf_ros.runs.campaign import LayoutResult, LayoutTask, run_layout_task, summarise, \
     with_resolution
-from wpfcbf_ros.fleet.config import FleetConfig
-from wpfcbf_ros.fleet.executors import run_tasks
+from wpfcbf_ros.runs.config import FleetConfig
+from wpfcbf_ros.runs.executors import run_tasks
 from wpfcbf_ros.params.schema import CONTROLLER
 from wpfcbf_ros.params.validate import check_value, validate_parameters
 
@@ -108,7 +108,7 @@ def run_sweep(config: FleetConfig, axes: Sequence[Tuple[str, Sequence[Any]]], ro
     Run the campaign's layouts under every setting; one row per setting (``sweep.json``).
 
     All settings' layouts go to the workers together. Each row holds the setting, then the
-    fields of :func:`~wpfcbf_ros.fleet.campaign.summarise`.
+    fields of :func:`~wpfcbf_ros.runs.campaign.summarise`.
     """
     settings = sweep_settings(axes)
     configs = [apply_setting(with_resolution(config, resolution), s) for s in settings]

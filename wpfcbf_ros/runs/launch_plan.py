@@ -18,7 +18,7 @@ The nodes of a fleet, without ROS: what ``case_study.launch.py`` starts, and wit
 One list serves every way of running a fleet. The launch file maps each :class:`NodeLaunch` to a
 ``launch_ros.actions.Node`` (``parameters=[params_file, values]``), the rclpy fleet test to a
 process with ``--ros-args`` and a node-named parameter file (what launch_ros makes of a dict),
-and :func:`wpfcbf_ros.fleet.config.load_fleet_config` to the same resolution in process and over
+and :func:`wpfcbf_ros.runs.config.load_fleet_config` to the same resolution in process and over
 DDS.
 """
 
@@ -33,15 +33,10 @@ from wpfcbf_ros.errors import ParameterError
 from wpfcbf_ros.params.schema import SIMULATOR
 from wpfcbf_ros.params.yaml_file import node_overrides, ParameterFile
 
-__all__ = ['SIMULATOR_FQN', 'SUPERVISOR_FQN', 'NodeLaunch', 'controller_fqn', 'fleet_nodes']
+__all__ = ['SIMULATOR_FQN', 'SUPERVISOR_FQN', 'NodeLaunch', 'fleet_nodes']
 
 SIMULATOR_FQN = '/unicycle_sim'
 SUPERVISOR_FQN = '/supervisor'
-
-
-def controller_fqn(robot: str) -> str:
-    """Return the fully qualified name of ``robot``'s controller node."""
-    return f'/{robot}/controller'
 
 
 @dataclass(frozen=True)

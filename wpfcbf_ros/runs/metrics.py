@@ -23,8 +23,8 @@ from typing import Any, Dict, Mapping, Optional, Sequence, Tuple
 
 from wpfcbf_ros.core.analysis import heading_bound
 from wpfcbf_ros.core.angles import wrap_angle
-from wpfcbf_ros.fleet.config import FleetConfig
-from wpfcbf_ros.fleet.run import COLUMNS, FleetRun, Recorder
+from wpfcbf_ros.runs.config import FleetConfig
+from wpfcbf_ros.runs.run import COLUMNS, FleetRun, Recorder
 
 __all__ = ['FleetOutcome', 'RobotOutcome', 'fleet_metrics', 'outcome_metrics', 'run_outcome',
            'write_metrics', 'write_trajectories']

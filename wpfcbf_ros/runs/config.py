@@ -15,7 +15,7 @@
 """
 A fleet's parameters from one ROS 2 parameter file, resolved per node as ``ros2 launch`` does.
 
-The nodes are those of :func:`wpfcbf_ros.fleet.launch_plan.fleet_nodes`, the list that
+The nodes are those of :func:`wpfcbf_ros.runs.launch_plan.fleet_nodes`, the list that
 ``launch/case_study.launch.py`` starts: ``/unicycle_sim``, ``/supervisor`` and
 ``/<robot>/controller``. Each node takes the file, then its per-node values as a node-named
 block after it, resolved with rcl's rule (:mod:`wpfcbf_ros.params.yaml_file`).
@@ -29,18 +29,17 @@ from typing import Any, Dict, Optional, Tuple, Union
 from wpfcbf_ros.control.controller import barrier_from_parameters
 from wpfcbf_ros.core.analysis import capacity_warning
 from wpfcbf_ros.errors import ParameterError
-from wpfcbf_ros.fleet.launch_plan import (controller_fqn, fleet_nodes, SIMULATOR_FQN,
-                                          SUPERVISOR_FQN)
+from wpfcbf_ros.nodes.topics import controller_fqn
 from wpfcbf_ros.params.schema import NODE_SCHEMAS
 from wpfcbf_ros.params.validate import validate_parameters
 from wpfcbf_ros.params.yaml_file import (load_parameter_file, merge_sources, node_overrides,
                                          unknown_keys)
+from wpfcbf_ros.runs.launch_plan import fleet_nodes, SIMULATOR_FQN, SUPERVISOR_FQN
 
 __all__ = [
     'SIMULATOR_FQN',
     'SUPERVISOR_FQN',
     'FleetConfig',
-    'controller_fqn',
     'default_params_file',
     'load_fleet_config',
 ]

@@ -37,8 +37,8 @@ from wpfcbf_ros.core.angles import wrap_angle
 from wpfcbf_ros.errors import ParameterError
 from wpfcbf_ros.fleet.algorithm1 import Algorithm1, resolve_mu_safe
 from wpfcbf_ros.fleet.batch import FleetController
-from wpfcbf_ros.fleet.config import FleetConfig
-from wpfcbf_ros.fleet.executors import run_tasks
+from wpfcbf_ros.runs.config import FleetConfig
+from wpfcbf_ros.runs.executors import run_tasks
 from wpfcbf_ros.fleet.simulator import UnicycleFleet
 from wpfcbf_ros.params.schema import SIMULATOR
 from wpfcbf_ros.params.validate import validate_parameters
@@ -184,7 +184,7 @@ def run_campaign(config: FleetConfig, robots: int, layouts: int, seed: int, dura
     Run ``layouts`` random layouts and summarise them (the ``campaign.json`` fields).
 
     The layouts run in ``jobs`` worker processes, or on the Dask cluster at ``scheduler``
-    (:func:`~wpfcbf_ros.fleet.executors.run_tasks`); every figure but ``wall_time`` is the
+    (:func:`~wpfcbf_ros.runs.executors.run_tasks`); every figure but ``wall_time`` is the
     same whatever runs them. ``progress(done, total, result)`` is called as layouts finish.
     """
     config = with_resolution(config, resolution)

@@ -21,7 +21,7 @@ from typing import Any, Callable, Dict, List, Optional, Tuple
 
 import numpy as np
 
-from wpfcbf_ros.fleet.config import FleetConfig
+from wpfcbf_ros.runs.config import FleetConfig
 from wpfcbf_ros.nodes.bus import InProcessBus
 from wpfcbf_ros.nodes.logic import ControllerLogic, SimulatorLogic, SupervisorLogic
 from wpfcbf_ros.nodes.messages import ControllerStatus, FleetEvents, Odometry, Velocity
