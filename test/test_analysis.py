@@ -153,7 +153,7 @@ def test_the_capacity_of_the_case_study_g():
     assert cap.boundary_bound == int(cap.boundary_length // 0.2)
     assert (round(cap.area, 3), round(cap.boundary_length, 2)) == (0.519, 3.27)
     assert cap.boundary_bound == 16 and cap.packing_bound >= cap.boundary_bound
-    assert 6 <= cap.reliable_size < 10                    # campaigns: 6 arrive, 10 do not
+    assert cap.reliable_size == 6                 # campaigns: 99% arrive at 6 robots, 88% at 7
 
 
 def test_a_fleet_beyond_capacity_is_warned_of_with_the_numbers():

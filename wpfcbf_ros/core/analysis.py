@@ -200,7 +200,7 @@ def lemma1_singular_state(barrier: WeightedPolarBarrier, x: float,
 
 
 #: The reliable fleet size as a fraction of the boundary bound, fitted to campaigns (README).
-RELIABLE_FRACTION = 0.44
+RELIABLE_FRACTION = 0.375
 
 
 class Capacity(NamedTuple):
