@@ -124,19 +124,19 @@ def test_a_request_with_one_bad_value_changes_nothing(executor):
     helper = add(executor, rclpy.create_node('helper'))
     requests = helper.create_publisher(ParameterEvent, '/robot_1/controller/parameter_requests',
                                        10)
-    bad = _request('/robot_1/controller', ('stage', 'stage1'), ('barrier.mu2', 0.5),
-                   ('fcbf.rho', 3.0))
-    marker = _request('/robot_1/controller', ('fcbf.gamma', 1.5))
+    bad = _request('/robot_1/controller', ('stage', 'stage1'), ('barrier.mu1', 0.5),
+                   ('barrier.mu2', -0.5))
+    marker = _request('/robot_1/controller', ('barrier.mu2', 50.0))
 
     def marker_applied():
         requests.publish(bad)
         requests.publish(marker)
-        return controller.get_parameter('fcbf.gamma').value == 1.5
+        return controller.get_parameter('barrier.mu2').value == 50.0
     assert spin_until(executor, marker_applied)
     assert controller.get_parameter('stage').value == 'nominal'
     assert controller.logic.params['stage'] == 'nominal'
-    assert controller.logic.params['barrier.mu2'] == 100.0
-    assert controller.get_parameter('fcbf.rho').value == 0.5
+    assert controller.logic.params['barrier.mu1'] == 1.0
+    assert controller.get_parameter('barrier.mu1').value == 1.0
 
 
 def test_a_request_for_another_node_is_refused(executor):
@@ -145,14 +145,65 @@ def test_a_request_for_another_node_is_refused(executor):
     requests = helper.create_publisher(ParameterEvent, '/robot_1/controller/parameter_requests',
                                        10)
     other = _request('/robot_2/controller', ('stage', 'stage1'))
-    marker = _request('/robot_1/controller', ('fcbf.gamma', 1.5))
+    marker = _request('/robot_1/controller', ('barrier.mu2', 50.0))
 
     def marker_applied():
         requests.publish(other)
         requests.publish(marker)
-        return controller.get_parameter('fcbf.gamma').value == 1.5
+        return controller.get_parameter('barrier.mu2').value == 50.0
     assert spin_until(executor, marker_applied)
     assert controller.logic.params['stage'] == 'nominal'
+
+
+def test_a_request_for_anything_but_algorithm1_is_refused_and_counted(executor):
+    controller = add(executor, ControllerNode(namespace='robot_1'))
+    helper = add(executor, rclpy.create_node('helper'))
+    requests = helper.create_publisher(ParameterEvent, '/robot_1/controller/parameter_requests',
+                                       10)
+    weaken = _request('/robot_1/controller', ('stage', 'stage1'), ('safety.distance', 0.3))
+    marker = _request('/robot_1/controller', ('barrier.mu2', 50.0))
+
+    def marker_applied():
+        requests.publish(weaken)
+        requests.publish(marker)
+        return controller.get_parameter('barrier.mu2').value == 50.0
+    assert spin_until(executor, marker_applied)
+    assert controller.get_parameter('safety.distance').value == 0.2
+    assert controller.logic.params['stage'] == 'nominal'
+    assert controller.logic.rejected['parameter request'] >= 1
+
+
+@pytest.mark.parametrize('name, value', [('safety.distance', 0.001), ('arena.enabled', False),
+                                         ('actuator.max_linear_speed', 5.0), ('nid.l', 0.1)])
+def test_a_weakening_parameter_set_is_unsuccessful_with_the_reason(executor, name, value):
+    node = add(executor, ControllerNode(namespace='robot_1'))
+    before = node.get_parameter(name).value
+    result = node.set_parameters([Parameter(name, value=value)])[0]
+    assert not result.successful and result.reason.startswith(f'{name}: ')
+    assert 'while the controller runs' in result.reason
+    assert node.get_parameter(name).value == before and node.logic.params[name] == before
+
+
+def test_the_parameter_client_gets_the_refusal_and_a_tightening_goes_through(executor):
+    controller = add(executor, ControllerNode(namespace='robot_1'))
+    helper = add(executor, rclpy.create_node('helper'))
+    client = AsyncParameterClient(helper, '/robot_1/controller')
+    assert client.wait_for_services(timeout_sec=5.0)
+    future = client.set_parameters([Parameter('safety.distance', value=0.001),
+                                    Parameter('safety.gamma', value=1.0)])
+    assert spin_until(executor, future.done)
+    weaker, tighter = future.result().results
+    assert not weaker.successful and 'safety.distance: may only grow' in weaker.reason
+    assert tighter.successful and controller.logic.params['safety.gamma'] == 1.0
+    assert controller.logic.params['safety.distance'] == 0.2
+
+
+def test_allow_unsafe_changes_at_start_lifts_the_rule(executor):
+    node = add(executor, ControllerNode(namespace='robot_1', parameter_overrides=[
+        Parameter('allow_unsafe_changes', value=True)]))
+    assert node.set_parameters([Parameter('safety.distance', value=0.001)])[0].successful
+    assert node.logic.params['safety.distance'] == 0.001
+    assert not node.set_parameters([Parameter('allow_unsafe_changes', value=False)])[0].successful
 
 
 def test_the_supervisor_switches_all_weights_at_once(executor):
@@ -184,6 +235,7 @@ def test_controller_commands_from_odometry_and_stops_without(executor):
     msg.pose.pose.orientation.w = 1.0
 
     def moving():
+        msg.header.stamp = helper.get_clock().now().to_msg()    # a repeated stamp is refused
         odom.publish(msg)
         return abs(commands[-1].linear.x) + abs(commands[-1].angular.z) > 1e-6
     assert spin_until(executor, moving)

@@ -86,8 +86,7 @@ def run_node(kind: str, params_file: Optional[Path], name: Optional[str] = None,
     _stop_with_launcher()
     logic, display = build_logic(kind, params_file, name)
     log = stderr_logger(display)
-    if isinstance(logic, ControllerLogic):
-        logic.log = log
+    logic.log = log
     params = logic.params
     node = DdsNode(logic, open_participant(loopback),
                    cmd_vel_stamped=bool(params.get('cmd_vel_stamped', False)),

@@ -26,6 +26,7 @@ has started, no timer fires, and a logic that has ``waiting(now)`` publishes wha
 once a second (the controller: a zero command and a status saying it waits).
 """
 
+from collections import Counter
 import heapq
 import itertools
 import math
@@ -82,7 +83,8 @@ class DdsNode:
         Timers fire this many times faster than their period says (the simulator's
         ``real_time_factor``).
     log
-        Where a message that does not decode is reported (it is then dropped).
+        Where a message that does not decode is reported (it is then dropped and counted in
+        ``decode_errors``, by topic).
     use_sim_time
         The node's clock is the latest ``/clock``, not the system's.
 
@@ -128,6 +130,8 @@ class DdsNode:
                         for period, handler in logic.timers()]
         self._held: List[Tuple[float, int, str, Any]] = []
         self._order = itertools.count()
+        #: Samples dropped because they did not decode, by topic.
+        self.decode_errors: Counter = Counter()
 
     def _topic(self, topic: str, ch: Channel) -> Topic:
         if topic not in self._topics:
@@ -185,13 +189,7 @@ class DdsNode:
             for sample in reader.take(TAKE, condition=condition):
                 if not sample.sample_info.valid_data:
                     continue
-                now = self.now()
-                try:
-                    message = ch.decode(sample, now)
-                except ValueError as exc:
-                    self.log(f'ignored a message on {topic}: {exc}')
-                    continue
-                self.publish(handler(message, now))
+                self.deliver(topic, ch, handler, sample)
         now = self.now()
         if self._use_sim_time and self.sim_time is None:
             self._wait_for_clock()
@@ -204,6 +202,17 @@ class DdsNode:
         while self._held and self._held[0][0] <= now:
             _, _, topic, message = heapq.heappop(self._held)
             self._write(topic, message)
+
+    def deliver(self, topic: str, ch: Channel, handler: Callable, sample: Any) -> None:
+        """Decode a sample and hand it to its handler; one that does not decode is dropped."""
+        now = self.now()
+        try:
+            message = ch.decode(sample, now)
+        except ValueError as exc:
+            self.decode_errors[topic] += 1
+            self.log(f'ignored a message on {topic} ({self.decode_errors[topic]} so far): {exc}')
+            return
+        self.publish(handler(message, now))
 
     def _wait_for_clock(self) -> None:
         waiting = getattr(self.logic, 'waiting', None)

@@ -21,11 +21,13 @@ Every handler takes ``(message, now)`` or ``(now)`` and returns the publications
 them. Time is the node's clock in seconds.
 """
 
+from collections import Counter
 from dataclasses import dataclass
 import math
 from typing import Any, Callable, Dict, List, Mapping, Optional, Tuple
 
 from wpfcbf_ros.control.controller import FcbfController
+from wpfcbf_ros.control.deadlock import STATES as DEADLOCK_STATES
 from wpfcbf_ros.errors import ParameterError
 from wpfcbf_ros.fleet.algorithm1 import Algorithm1, resolve_mu_safe
 from wpfcbf_ros.fleet.launch_plan import controller_fqn
@@ -35,17 +37,33 @@ from wpfcbf_ros.nodes.messages import (Clock, ControllerStatus, FleetEvents, Fle
 from wpfcbf_ros.nodes.topics import (CLOCK_TOPIC, cmd_vel_topic, EVENTS_TOPIC,
                                      FLEET_STATUS_TOPIC, odom_topic, parameter_topic,
                                      status_topic)
-from wpfcbf_ros.params.schema import SUPERVISOR
+from wpfcbf_ros.params.safety import check_request, check_runtime_change
+from wpfcbf_ros.params.schema import CONTROLLER, SUPERVISOR
 from wpfcbf_ros.params.validate import validate_parameters
 
 __all__ = ['ControllerLogic', 'Publication', 'SetResult', 'SimulatorLogic', 'SupervisorLogic']
 
 Publication = Tuple[str, Any]
+#: What a controller status may say (SPEC §3, §4; :mod:`~wpfcbf_ros.control.deadlock`).
+STAGES = CONTROLLER['stage'].choices
+QP_STATUSES = ('optimal', 'fcbf_relaxed', 'safety_relaxed', 'stopped')
 Handler = Callable[..., List[Publication]]
 
 
 def _ignore(text: str) -> None:
     """Drop a log line (no transport attached)."""
+
+
+#: A quaternion whose squared length is farther than this from 1 is not a rotation.
+QUATERNION_TOLERANCE = 1e-2
+
+
+def _count(counter: Counter, reason: str, log: Callable[[str], None]) -> None:
+    """Count a rejected input; log its 1st, 10th, 100th, ... occurrence."""
+    counter[reason] += 1
+    n = counter[reason]
+    if str(n).rstrip('0') == '1':
+        log(f'rejected input: {reason} ({n} so far)')
 
 
 @dataclass(frozen=True)
@@ -63,7 +81,10 @@ class ControllerLogic:
     Own odometry older than ``odom_timeout`` (or none yet) gives a zero command with status
     ``stopped``; a neighbour's last known pose is kept (the simulator stops robots that lose
     their commands, so the last pose is where it is). Parameter changes on the parameter topic
-    are taken only when addressed to this node (``/<robot>/controller``).
+    are taken only when addressed to this node (``/<robot>/controller``), and only for
+    Algorithm 1's parameters; once running, no change may weaken safety
+    (:mod:`~wpfcbf_ros.params.safety`). Invalid odometry is rejected, counted by reason in
+    ``rejected`` and reported in the status (``rejected_inputs``).
     """
 
     def __init__(self, params: Mapping[str, Any], strict: bool = False) -> None:
@@ -79,6 +100,10 @@ class ControllerLogic:
         self.last_parameter_result = SetResult(True)
         #: Where the node reports what it rejects; a transport sets its logger here.
         self.log: Callable[[str], None] = _ignore
+        #: Inputs rejected so far, by reason.
+        self.rejected: Counter = Counter()
+        #: The stamp of the last odometry accepted from each robot.
+        self._stamps: Dict[str, float] = {}
 
     @property
     def params(self) -> Dict[str, Any]:
@@ -103,13 +128,16 @@ class ControllerLogic:
 
     def odom_callback(self, msg: Odometry, now: float) -> List[Publication]:
         """Store this robot's pose and when it arrived."""
+        if not self.accept_odometry(self.robot, msg, now):
+            return []
         self._poses[self.robot] = (msg.x, msg.y, msg.phi)
         self._own_stamp = now
         return []
 
     def _neighbour_callback(self, other: str) -> Handler:
         def callback(msg: Odometry, now: float) -> List[Publication]:
-            self._poses[other] = (msg.x, msg.y, msg.phi)
+            if self.accept_odometry(other, msg, now):
+                self._poses[other] = (msg.x, msg.y, msg.phi)
             return []
         return callback
 
@@ -117,26 +145,82 @@ class ControllerLogic:
         """
         Apply a parameter change from the parameter topic, as a ROS parameter change is applied.
 
-        The types are checked strictly (an integer is not a double, as in ROS 2); a rejected
-        change, or one addressed to another node, leaves every parameter as it was and is
-        logged.
+        The types are checked strictly (an integer is not a double, as in ROS 2). Only
+        Algorithm 1's parameters may be requested (``stage``, ``barrier.mu1``,
+        ``barrier.mu2``). A rejected change, one addressed to another node, or one with other
+        parameters, leaves every parameter as it was, and is counted and logged.
         """
-        if msg.node != self.fqn:
-            result = SetResult(False, f'addressed to node {msg.node!r}, not {self.fqn}')
-        else:
+        result = self.screen_request(msg.node, [name for name, _ in msg.values])
+        if result.successful:
             result = self.set_parameters(dict(msg.values), strict=True)
         self.last_parameter_result = result
         if not result.successful:
-            self.log(f'rejected parameters {dict(msg.values)}: {result.reason}')
+            self.refuse_request(f'rejected parameters {dict(msg.values)}: {result.reason}')
         return []
 
-    def set_parameters(self, values: Mapping[str, Any], strict: bool = False) -> SetResult:
-        """Validate and apply parameters atomically; on failure keep the old ones."""
+    def screen_request(self, node: str, names: List[str],
+                       me: Optional[str] = None) -> SetResult:
+        """
+        Return whether a parameter request may be tried.
+
+        It must be addressed to this node (``me``, by default ``/<robot>/controller``) and carry
+        only :data:`~wpfcbf_ros.params.safety.REQUESTABLE` parameters.
+        """
+        me = me or self.fqn
+        if node != me:
+            return SetResult(False, f'addressed to node {node!r}, not {me}')
         try:
+            check_request(names)
+        except ParameterError as exc:
+            return SetResult(False, str(exc))
+        return SetResult(True)
+
+    def refuse_request(self, text: str) -> None:
+        """Count a refused parameter request and log ``text``."""
+        self.rejected['parameter request'] += 1
+        self.log(text)
+
+    def set_parameters(self, values: Mapping[str, Any], strict: bool = False) -> SetResult:
+        """
+        Validate and apply parameters atomically; on failure keep the old ones.
+
+        The node runs, so a change that weakens a safety constraint is refused
+        (:func:`~wpfcbf_ros.params.safety.check_runtime_change`).
+        """
+        try:
+            check_runtime_change(self.params, validate_parameters(
+                CONTROLLER, values, current=self.params, strict=strict))
             self.controller.set_parameters(values, strict=strict)
         except ParameterError as exc:
             return SetResult(False, str(exc))
         return SetResult(True)
+
+    def accept_odometry(self, source: str, msg: Odometry, now: float) -> bool:
+        """
+        Return whether odometry from robot ``source`` may be used; count it if not.
+
+        Rejected: a non-finite stamp or pose, a pose read from a zero or non-unit quaternion,
+        a stamp more than ``odom_timeout`` ahead of the node's clock, and a stamp not after
+        the last one accepted from that robot (out of order, or a duplicate), unless the
+        node's clock is itself behind that stamp (time went back: a new simulation).
+        """
+        norm = msg.quaternion_norm
+        last = self._stamps.get(source, -math.inf)
+        if not all(math.isfinite(v) for v in (msg.stamp, msg.x, msg.y, msg.phi, norm)):
+            reason = 'non-finite odometry'
+        elif norm == 0.0:
+            reason = 'zero quaternion'
+        elif abs(norm * norm - 1.0) > QUATERNION_TOLERANCE:
+            reason = 'non-unit quaternion'
+        elif msg.stamp > now + self.params['odom_timeout']:
+            reason = 'odometry stamped in the future'
+        elif msg.stamp <= last <= now:
+            reason = 'duplicate odometry' if msg.stamp == last else 'odometry out of order'
+        else:
+            self._stamps[source] = msg.stamp
+            return True
+        _count(self.rejected, f'{reason} from {source}', self.log)
+        return False
 
     def timer_callback(self, now: float) -> List[Publication]:
         """Solve one step and publish the command and the status."""
@@ -161,7 +245,8 @@ class ControllerLogic:
                  lie_norm: float, slack: float, solve_time: float, phi_term: float,
                  reason: str, deadlock: str = 'none') -> List[Publication]:
         report = ControllerStatus(now, self.robot, self.params['stage'], upsilon, lie_norm,
-                                  status, slack, solve_time, phi_term, reason, deadlock)
+                                  status, slack, solve_time, phi_term, reason, deadlock,
+                                  sum(self.rejected.values()))
         return [(cmd_vel_topic(self.robot), Velocity(now, v, omega)),
                 (status_topic(self.robot), report)]
 
@@ -175,6 +260,10 @@ class SimulatorLogic:
         self.last_report: Optional[StepReport] = None
         #: Smallest distance between collision centres over every step so far (m).
         self.min_pair_distance = self.fleet.collisions()[1]
+        #: Commands rejected so far (non-finite: the robot gets zero), by reason.
+        self.rejected: Counter = Counter()
+        #: Where the node reports what it rejects; a transport sets its logger here.
+        self.log: Callable[[str], None] = _ignore
 
     def subscriptions(self) -> Dict[str, Handler]:
         """Return every robot's ``cmd_vel``."""
@@ -192,6 +281,9 @@ class SimulatorLogic:
     def _command_callback(self, index: int) -> Handler:
         # Commands are timed on the simulator's own clock, which the timeout is measured on.
         def callback(msg: Velocity, now: float) -> List[Publication]:
+            if not (math.isfinite(msg.v) and math.isfinite(msg.omega)):
+                _count(self.rejected, f'non-finite command to {self.fleet.names[index]}',
+                       self.log)
             self.fleet.set_command(index, msg.v, msg.omega, self.fleet.time)
             return []
         return callback
@@ -240,6 +332,10 @@ class SupervisorLogic:
         self._sent: Dict[str, Tuple[ParameterChange, float]] = {}
         #: Each robot's last reported deadlock state (``none``, ``stalled``, ``detour``).
         self.deadlocks: Dict[str, str] = {name: 'none' for name in self.params['robots']}
+        #: Statuses rejected so far, by reason.
+        self.rejected: Counter = Counter()
+        #: Where the node reports what it rejects; a transport sets its logger here.
+        self.log: Callable[[str], None] = _ignore
 
     def subscriptions(self) -> Dict[str, Handler]:
         """Return every robot's status topic."""
@@ -260,7 +356,9 @@ class SupervisorLogic:
         A controller that still reports another stage ``switch_retry`` s after its last switch
         (the change was lost, or the controller restarted) is sent that switch again.
         """
-        if msg.robot not in self.deadlocks:
+        invalid = self.invalid_status(msg)
+        if invalid:
+            _count(self.rejected, invalid, self.log)
             return []
         self.deadlocks[msg.robot] = msg.deadlock
         if msg.stage != self.algorithm.stage(msg.robot):
@@ -275,6 +373,17 @@ class SupervisorLogic:
                                  controller_fqn(switch.robot))
         self._sent[switch.robot] = (change, now)
         return [(parameter_topic(switch.robot), change)]
+
+    def invalid_status(self, msg: ControllerStatus) -> str:
+        """Return why a status cannot be used (an unknown robot or name, a NaN), or ''."""
+        if msg.robot not in self.deadlocks:
+            return f'status of unknown robot {msg.robot[:40]!r}'
+        if msg.stage not in STAGES or msg.deadlock not in DEADLOCK_STATES or \
+                msg.qp_status not in QP_STATUSES:
+            return f'status of {msg.robot} with an unknown stage, deadlock or qp_status'
+        if not (math.isfinite(msg.upsilon) and math.isfinite(msg.lie_norm)):
+            return f'status of {msg.robot} with a non-finite upsilon or lie_norm'
+        return ''
 
     def _resend(self, robot: str, now: float) -> List[Publication]:
         sent = self._sent.get(robot)

@@ -19,7 +19,7 @@ They carry what the ROS messages carry (SPEC §8), in SI units and radians. A tr
 converts them to and from nav_msgs/Odometry, geometry_msgs/Twist and the status topics.
 """
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any, Tuple
 
 __all__ = ['Clock', 'ControllerStatus', 'FleetEvents', 'FleetStatus', 'Odometry',
@@ -29,7 +29,13 @@ __all__ = ['Clock', 'ControllerStatus', 'FleetEvents', 'FleetStatus', 'Odometry'
 
 @dataclass(frozen=True)
 class Odometry:
-    """A robot's planar pose and velocity at ``stamp`` (s)."""
+    """
+    A robot's planar pose and velocity at ``stamp`` (s).
+
+    ``quaternion_norm`` is the length of the orientation quaternion ``phi`` was read from (1
+    for a pose made here); the controller rejects a pose read from a zero or non-unit one. It
+    describes the reading, not the pose, so it takes no part in comparisons.
+    """
 
     stamp: float
     x: float
@@ -37,6 +43,7 @@ class Odometry:
     phi: float
     v: float = 0.0
     omega: float = 0.0
+    quaternion_norm: float = field(default=1.0, compare=False)
 
 
 @dataclass(frozen=True)
@@ -63,6 +70,8 @@ class ControllerStatus:
     phi_term: float
     reason: str = ''
     deadlock: str = 'none'
+    #: Inputs the controller has rejected so far (invalid odometry, requests), all reasons.
+    rejected_inputs: int = 0
 
 
 @dataclass(frozen=True)

@@ -63,7 +63,8 @@ def status_to_pairs(status: ControllerStatus) -> Pairs:
     """Return a controller status as (key, value) strings."""
     return [('robot', status.robot), ('stage', status.stage), ('qp_status', status.qp_status),
             *((k, repr(float(getattr(status, k)))) for k in _FLOATS),
-            ('reason', status.reason), ('deadlock', status.deadlock)]
+            ('reason', status.reason), ('deadlock', status.deadlock),
+            ('rejected_inputs', str(status.rejected_inputs))]
 
 
 def status_from_pairs(pairs: Sequence[Tuple[str, str]], stamp: float) -> ControllerStatus:
@@ -73,7 +74,8 @@ def status_from_pairs(pairs: Sequence[Tuple[str, str]], stamp: float) -> Control
     Raises
     ------
     ValueError
-        A key is missing or a number does not parse; the message names it.
+        A key is missing or a number does not parse; the message names it. A status without
+        ``rejected_inputs`` (an older controller) reads as 0.
 
     """
     values: Dict[str, str] = dict(pairs)
@@ -82,7 +84,8 @@ def status_from_pairs(pairs: Sequence[Tuple[str, str]], stamp: float) -> Control
         return ControllerStatus(stamp, values['robot'], values['stage'], numbers['upsilon'],
                                 numbers['lie_norm'], values['qp_status'], numbers['slack'],
                                 numbers['solve_time'], numbers['phi_term'],
-                                values.get('reason', ''), values.get('deadlock', 'none'))
+                                values.get('reason', ''), values.get('deadlock', 'none'),
+                                int(values.get('rejected_inputs', '0')))
     except KeyError as exc:
         raise ValueError(f'controller status without key {exc.args[0]!r}') from exc
 

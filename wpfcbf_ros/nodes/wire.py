@@ -66,14 +66,16 @@ def read_odometry(msg: Any) -> Odometry:
     """
     Return the planar pose and velocity of a nav_msgs/Odometry, stamped by its header.
 
-    The yaw comes from the quaternion (SPEC §8); a non-finite field stays non-finite, for the
-    receiver to reject.
+    The yaw comes from the quaternion (SPEC §8), and the quaternion's length goes with it; a
+    non-finite field stays non-finite, and a zero or non-unit quaternion is passed on as it is,
+    for the receiver to reject (it never raises).
     """
     q = msg.pose.pose.orientation
     p = msg.pose.pose.position
     return Odometry(stamp_to_seconds(msg.header.stamp), p.x, p.y,
                     yaw_from_quaternion(q.x, q.y, q.z, q.w), msg.twist.twist.linear.x,
-                    msg.twist.twist.angular.z)
+                    msg.twist.twist.angular.z, math.sqrt(q.x * q.x + q.y * q.y + q.z * q.z +
+                                                         q.w * q.w))
 
 
 def fill_twist(twist: Any, cmd: Velocity) -> Any:

@@ -15,13 +15,16 @@
 """
 The README's parameter tables, generated from the schema.
 
-``python -m wpfcbf_ros.params.docs`` prints them; a test checks that the README holds exactly
-what this prints, between the ``<!-- params:NODE -->`` and ``<!-- /params -->`` markers.
+``python -m wpfcbf_ros.params.docs`` prints them, and the table of runtime safety directions
+(:mod:`~wpfcbf_ros.params.safety`); a test checks that the README holds exactly what this
+prints, between the ``<!-- params:NODE -->`` and ``<!-- /params -->`` markers (``<!--
+safety:controller -->`` and ``<!-- /safety -->``).
 """
 
 import math
 from typing import Any, Mapping
 
+from wpfcbf_ros.params import safety
 from wpfcbf_ros.params.schema import NODE_SCHEMAS, ParamSpec
 
 __all__ = ['markdown_table']
@@ -51,3 +54,4 @@ def markdown_table(schema: Mapping[str, ParamSpec]) -> str:
 if __name__ == '__main__':
     for node, table in NODE_SCHEMAS.items():
         print(f'<!-- params:{node} -->\n{markdown_table(table)}\n<!-- /params -->\n')
+    print(f'<!-- safety:controller -->\n{safety.markdown_table()}\n<!-- /safety -->')

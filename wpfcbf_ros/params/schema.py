@@ -182,6 +182,9 @@ CONTROLLER = _table(
               minimum=0.0, exclusive_minimum=True),
     ParamSpec('cmd_vel_stamped', 'bool', False, 'publish geometry_msgs/TwistStamped',
               read_only=True),
+    ParamSpec('allow_unsafe_changes', 'bool', False,
+              'let runtime changes weaken safety.*, arena.*, actuator.*, nid.l and odom_timeout '
+              '(false: each may only tighten, see Security)', read_only=True),
     USE_SIM_TIME,
 )
 

@@ -57,6 +57,7 @@ class ControllerNode(Node):
     def __init__(self, *, ros_args: Sequence[str] = (), **kwargs: Any) -> None:
         super().__init__('controller', **kwargs)
         self.logic = build_logic(self, CONTROLLER, self._make_logic, ros_args)
+        self.logic.log = self.get_logger().warning
         self.add_on_set_parameters_callback(validation_callback(self.apply_parameters))
         self.add_post_set_parameters_callback(self.post_set_parameters_callback)
         robot = self.logic.robot
@@ -119,24 +120,25 @@ class ControllerNode(Node):
         """
         Set parameters sent on ``~/parameter_requests`` (what a supervisor over raw DDS sends).
 
-        A request whose ``node`` is not this node is refused. The parameters go through
+        The logic screens it: a request whose ``node`` is not this node, or that carries
+        anything but Algorithm 1's parameters, is refused. The parameters then go through
         ``set_parameters_atomically``: the validation and the parameter events are those of a
-        service call, and either every parameter is set or none.
+        service call, and either every parameter is set or none. Refusals are counted.
         """
-        me = self.get_fully_qualified_name()
-        if msg.node != me:
-            self.get_logger().warning(f'refused a parameter request for node {msg.node!r}: '
-                                      f'this node is {me}')
+        wanted = (*msg.new_parameters, *msg.changed_parameters)
+        screened = self.logic.screen_request(msg.node, [p.name for p in wanted],
+                                             self.get_fully_qualified_name())
+        if not screened.successful:
+            self.logic.refuse_request(f'refused a parameter request: {screened.reason}')
             return
         try:
-            params = [Parameter.from_parameter_msg(p)
-                      for p in (*msg.new_parameters, *msg.changed_parameters)]
-            result = self.set_parameters_atomically(params)
+            result = self.set_parameters_atomically([Parameter.from_parameter_msg(p)
+                                                     for p in wanted])
         except (ParameterException, ValueError, TypeError) as exc:
-            self.get_logger().warning(f'rejected parameter request: {exc}')
+            self.logic.refuse_request(f'rejected parameter request: {exc}')
             return
         if not result.successful:
-            self.get_logger().warning(f'rejected parameter request: {result.reason}')
+            self.logic.refuse_request(f'rejected parameter request: {result.reason}')
 
     def odom_callback(self, msg: Odometry) -> None:
         """Store this robot's odometry."""
