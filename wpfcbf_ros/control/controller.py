@@ -172,8 +172,9 @@ class FcbfController:
         Returns
         -------
         ControlResult
-            Never NaN: a non-finite pose, or one whose virtual point sits on the polar centre,
-            gives a zero command with status ``stopped`` and a reason.
+            Never NaN: a non-finite pose, one too far out to evaluate the barrier, or one whose
+            virtual point sits on the polar centre, gives a zero command with status
+            ``stopped`` and a reason.
 
         """
         start = time.perf_counter()
@@ -187,7 +188,11 @@ class FcbfController:
             phi_term = p['heading.phi_term']
         l = p['nid.l']  # noqa: E741
         r = np.array((x + l * math.cos(phi), y + l * math.sin(phi)))
-        state = self._barrier.point(r[0], r[1], phi, l, phi_term)
+        try:
+            state = self._barrier.point(r[0], r[1], phi, l, phi_term)
+        except OverflowError:         # finite but absurd (e.g. 1e76 m): Omega^p overflows
+            return self._stopped(start, f'pose {(x, y, phi)} too far out to evaluate the '
+                                        f'barrier')
         if not state.defined:
             return self._stopped(start, 'virtual point on the polar centre, barrier undefined')
         upsilon, phi_term = state.value, state.phi_term
