@@ -37,9 +37,10 @@ CHANGES = [
     ('actuator.max_linear_speed', 0.1, 5.0),
     ('actuator.max_angular_speed', 2.0, 4.0),
     ('odom_timeout', 0.3, 2.0),
+    ('neighbour_timeout', 0.5, 2.0),
 ]
 FIXED = [('actuator.model', 'box'), ('actuator.base_length', 0.2), ('actuator.base_length', 0.05),
-         ('nid.l', 0.1), ('nid.l', 0.01)]
+         ('nid.l', 0.1), ('nid.l', 0.01), ('neighbour_timeout_action', 'keep')]
 
 
 def logic(**params):
@@ -48,7 +49,8 @@ def logic(**params):
 
 def test_every_safety_critical_parameter_has_a_direction():
     critical = {n for n in CONTROLLER if n.split('.')[0] in ('safety', 'arena', 'actuator')}
-    assert critical | {'nid.l', 'odom_timeout'} == set(SAFETY_DIRECTIONS)
+    assert critical | {'nid.l', 'odom_timeout', 'neighbour_timeout',
+                       'neighbour_timeout_action'} == set(SAFETY_DIRECTIONS)
     assert {name for name, _, _ in CHANGES} | {n for n, _ in FIXED} | {'arena.enabled'} == \
         set(SAFETY_DIRECTIONS)
     assert REQUESTABLE == {'stage', 'barrier.mu1', 'barrier.mu2'}

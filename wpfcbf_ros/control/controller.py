@@ -156,7 +156,8 @@ class FcbfController:
         self._bounds = np.asarray(p['arena.bounds'], dtype=float)
 
     def compute(self, pose: Sequence[float], neighbours: Iterable[Sequence[float]] = (),
-                phi_term: Optional[float] = None) -> ControlResult:
+                phi_term: Optional[float] = None,
+                growth: Optional[Sequence[float]] = None) -> ControlResult:
         """
         Solve one control step.
 
@@ -168,6 +169,9 @@ class FcbfController:
             Other robots' centres and headings; non-finite ones are ignored and counted.
         phi_term : float, optional
             Overrides the target heading of ``heading.mode``.
+        growth : sequence of float, optional
+            Per neighbour, how much its safety distance grows (m): a stale pose's reachable
+            set. Without it (or with zeros) the rows are exactly those of fresh poses.
 
         Returns
         -------
@@ -197,8 +201,8 @@ class FcbfController:
             return self._stopped(start, 'virtual point on the polar centre, barrier undefined')
         upsilon, phi_term = state.value, state.phi_term
         lie = np.array((state.lie_v, state.lie_omega))
-        diff, squared, ignored = self._neighbour_offsets(neighbours, r, l)
-        rows = self._rows(lie, upsilon, r, phi, diff, squared)
+        diff, squared, ignored, grown = self._neighbour_offsets(neighbours, r, l, growth)
+        rows = self._rows(lie, upsilon, r, phi, diff, squared, grown)
         near = squared <= activation_reach(p) ** 2
         blocked = bool(near.any())
         state = self._detector.update_one(upsilon, blocked)
@@ -226,14 +230,15 @@ class FcbfController:
         status = 'fcbf_relaxed' if slack[0] > ROW_TOLERANCE else 'optimal'
         return QpSolution(u[0], status, float(slack[0]), 0.0, 0)
 
-    def _rows(self, lie, upsilon, r, phi, diff, squared):
+    def _rows(self, lie, upsilon, r, phi, diff, squared, growth=None):
         """FCBF, safety, wall and actuator rows of one step (the QP's arguments)."""
         p = self._params
+        distance = p['safety.distance'] if growth is None else p['safety.distance'] + growth
         nid = nid_matrix(phi, p['nid.l'])
         walls = wall_rows(r, nid, self._bounds, p['arena.margin'], p['arena.gamma']) \
             if p['arena.enabled'] else None
         return (fcbf_row(lie, upsilon, p['fcbf.gamma'], p['fcbf.rho']),
-                safety_rows(diff, squared, nid, p['safety.distance'], p['safety.gamma']),
+                safety_rows(diff, squared, nid, distance, p['safety.gamma']),
                 walls, self._actuators)
 
     def qp_rows(self, pose: Sequence[float], neighbours: Iterable[Sequence[float]] = ()):
@@ -253,7 +258,7 @@ class FcbfController:
         state = self._barrier.point(r[0], r[1], phi, l, target)
         if not (math.isfinite(x) and math.isfinite(y) and state.defined):
             raise ValueError(f'no QP at pose {(x, y, phi)}: the controller stops there')
-        diff, squared, _ = self._neighbour_offsets(neighbours, r, l)
+        diff, squared, _, _ = self._neighbour_offsets(neighbours, r, l)
         fcbf, safety, walls, (act, act_lo, act_hi) = self._rows(
             np.array((state.lie_v, state.lie_omega)), state.value, r, phi, diff, squared)
         rows = [fcbf[0][None, :], safety[0]] + ([walls[0]] if walls else []) + [act]
@@ -262,24 +267,33 @@ class FcbfController:
         return np.concatenate(rows), np.concatenate(lower), np.concatenate((upper, act_hi))
 
     def _neighbour_offsets(self, neighbours: Iterable[Sequence[float]], r: np.ndarray,
-                           l: float):  # noqa: E741
-        """Differences r - r_j to the neighbours in range, their squared norms, # ignored."""
+                           l: float, growth: Optional[Sequence[float]] = None):  # noqa: E741
+        """
+        Differences r - r_j to the neighbours in range, their squared norms, # ignored.
+
+        With ``growth``, also each kept neighbour's growth (else None); a neighbour is in
+        range when its grown disc reaches within ``safety.neighbour_radius``.
+        """
         if not isinstance(neighbours, np.ndarray):
             neighbours = list(neighbours)
         poses = np.array(neighbours, dtype=float).reshape(-1, 3)
         finite = np.isfinite(poses).all(axis=1)
+        grown = None if growth is None else np.asarray(growth, dtype=float).reshape(-1)
         ignored = len(poses) - int(np.count_nonzero(finite))
         if ignored:
             poses = poses[finite]
+            grown = None if grown is None else grown[finite]
         phi = poses[:, 2]
         diff = np.empty((len(poses), 2))
         diff[:, 0] = r[0] - poses[:, 0] - l * np.cos(phi)
         diff[:, 1] = r[1] - poses[:, 1] - l * np.sin(phi)
         squared = np.einsum('ij,ij->i', diff, diff)
-        near = squared <= self._params['safety.neighbour_radius'] ** 2
+        radius = self._params['safety.neighbour_radius']
+        near = squared <= (radius if grown is None else radius + grown) ** 2
         if not near.all():
             diff, squared = diff[near], squared[near]
-        return diff, squared, ignored
+            grown = None if grown is None else grown[near]
+        return diff, squared, ignored, grown
 
     def _result(self, solution: QpSolution, upsilon: float, lie: np.ndarray, phi_term: float,
                 used: int, ignored: int, start: float, deadlock: str) -> ControlResult:

@@ -25,7 +25,8 @@ from typing import Tuple
 
 import numpy as np
 
-__all__ = ['WALL_NORMALS', 'actuator_rows', 'fcbf_row', 'nid_matrix', 'safety_rows', 'wall_rows']
+__all__ = ['WALL_NORMALS', 'actuator_rows', 'fcbf_row', 'nid_matrix', 'safety_rows',
+           'virtual_point_speed', 'wall_rows']
 
 #: Outward normals of the walls x <= xmax, x >= xmin, y <= ymax, y >= ymin.
 WALL_NORMALS = np.array([[1.0, 0.0], [-1.0, 0.0], [0.0, 1.0], [0.0, -1.0]])
@@ -47,14 +48,15 @@ def fcbf_row(lie: np.ndarray, upsilon: float, gamma: float,
     return lie, float(-gamma * np.sign(upsilon) * abs(upsilon) ** rho)
 
 
-def safety_rows(diff: np.ndarray, squared: np.ndarray, nid: np.ndarray, distance: float,
+def safety_rows(diff: np.ndarray, squared: np.ndarray, nid: np.ndarray, distance,
                 gamma: float) -> Tuple[np.ndarray, np.ndarray]:
     """
     Pairwise certificates, each neighbour sharing half the effort.
 
     ``2 (r_i - r_j)^T R(phi_i) L u >= -(gamma / 2) (|r_i - r_j|^2 - distance^2)``, from the
     differences ``diff = r_i - r_j`` (m, 2) of the virtual points, their squared norms and
-    ``nid = R(phi_i) L`` (:func:`nid_matrix`).
+    ``nid = R(phi_i) L`` (:func:`nid_matrix`). ``distance`` is one float, or one per neighbour
+    (m,): a stale neighbour's disc grown by its reachable set.
     """
     return 2.0 * (diff @ nid), -0.5 * gamma * (squared - distance**2)
 
@@ -70,6 +72,19 @@ def wall_rows(r: np.ndarray, nid: np.ndarray, bounds: np.ndarray, margin: float,
     offsets = np.array((bounds[1], -bounds[0], bounds[3], -bounds[2]))
     h = offsets - margin - WALL_NORMALS @ r
     return -(WALL_NORMALS @ nid), -gamma * h
+
+
+def virtual_point_speed(model: str, max_linear_speed: float, base_length: float,
+                        max_angular_speed: float, l: float) -> float:  # noqa: E741
+    """
+    Return the largest speed ``|r_dot| = sqrt(v^2 + l^2 omega^2)`` of a virtual point (m/s).
+
+    ``wheel``: on ``|v| + (b/2) |omega| <= v_max`` it is ``v_max max(1, 2 l / b)`` (a vertex);
+    ``box``: ``sqrt(v_max^2 + l^2 omega_max^2)``.
+    """
+    if model == 'wheel':
+        return max_linear_speed * max(1.0, 2.0 * l / base_length)
+    return math.hypot(max_linear_speed, l * max_angular_speed)
 
 
 def actuator_rows(model: str, max_linear_speed: float, base_length: float,

@@ -27,6 +27,7 @@ import math
 from typing import Any, Callable, Dict, List, Mapping, Optional, Tuple
 
 from wpfcbf_ros.control.controller import FcbfController
+from wpfcbf_ros.control.rows import virtual_point_speed
 from wpfcbf_ros.control.deadlock import STATES as DEADLOCK_STATES
 from wpfcbf_ros.errors import ParameterError
 from wpfcbf_ros.fleet.algorithm1 import Algorithm1, resolve_mu_safe
@@ -44,18 +45,16 @@ from wpfcbf_ros.params.validate import validate_parameters
 __all__ = ['ControllerLogic', 'Publication', 'SetResult', 'SimulatorLogic', 'SupervisorLogic']
 
 Publication = Tuple[str, Any]
+Handler = Callable[..., List[Publication]]
 #: What a controller status may say (SPEC §3, §4; :mod:`~wpfcbf_ros.control.deadlock`).
 STAGES = CONTROLLER['stage'].choices
 QP_STATUSES = ('optimal', 'fcbf_relaxed', 'safety_relaxed', 'stopped')
-Handler = Callable[..., List[Publication]]
+#: A quaternion whose squared length is farther than this from 1 is not a rotation.
+QUATERNION_TOLERANCE = 1e-2
 
 
 def _ignore(text: str) -> None:
     """Drop a log line (no transport attached)."""
-
-
-#: A quaternion whose squared length is farther than this from 1 is not a rotation.
-QUATERNION_TOLERANCE = 1e-2
 
 
 def _count(counter: Counter, reason: str, log: Callable[[str], None]) -> None:
@@ -79,8 +78,10 @@ class ControllerLogic:
     One robot's controller node: odometry in, ``cmd_vel`` and status out at ``rate_hz``.
 
     Own odometry older than ``odom_timeout`` (or none yet) gives a zero command with status
-    ``stopped``; a neighbour's last known pose is kept (the simulator stops robots that lose
-    their commands, so the last pose is where it is). Parameter changes on the parameter topic
+    ``stopped``. A neighbour's pose older than the own pose is avoided by its reachable set
+    (its safety distance grown by its reach since its stamp), and past ``neighbour_timeout``
+    the robot stops or keeps the growing disc (``neighbour_timeout_action``). Parameter
+    changes on the parameter topic
     are taken only when addressed to this node (``/<robot>/controller``), and only for
     Algorithm 1's parameters; once running, no change may weaken safety
     (:mod:`~wpfcbf_ros.params.safety`). Invalid odometry is rejected, counted by reason in
@@ -104,6 +105,8 @@ class ControllerLogic:
         self.rejected: Counter = Counter()
         #: The stamp of the last odometry accepted from each robot.
         self._stamps: Dict[str, float] = {}
+        #: Neighbours whose pose was a control period older than the own pose, last step.
+        self.stale: Tuple[str, ...] = ()
 
     @property
     def params(self) -> Dict[str, Any]:
@@ -228,10 +231,36 @@ class ControllerLogic:
         if pose is None or now - self._own_stamp > self.params['odom_timeout']:
             return self.idle(now, 'no odometry yet' if pose is None else (
                 f'odometry stale ({now - self._own_stamp:.3f} s > odom_timeout)'))
-        neighbours = [p for name, p in self._poses.items() if name != self.robot]
-        res = self.controller.compute(pose, neighbours)
+        names = [name for name in self._poses if name != self.robot]
+        growth, lost = self.neighbour_reach(names)
+        if lost and self.params['neighbour_timeout_action'] == 'stop':
+            return self.idle(now, f'neighbour odometry older than neighbour_timeout: '
+                                  f'{" ".join(lost)}')
+        res = self.controller.compute(pose, [self._poses[n] for n in names], growth=growth)
         return self._publish(now, res.v, res.omega, res.status, res.upsilon, res.lie_norm,
                              res.slack, res.solve_time, res.phi_term, res.reason, res.deadlock)
+
+    def neighbour_reach(self, names: List[str]) -> Tuple[List[float], List[str]]:
+        """
+        Return how far each neighbour may have moved since its pose, and the lost ones.
+
+        A neighbour's age is the own pose's stamp minus its pose's stamp (the QP acts on the
+        own pose at its stamp; the stamps are in one clock, simulated time under
+        ``use_sim_time``). In that time its virtual point moves at most ``virtual_point_speed``
+        times the age (the actuator limits, shared by the fleet), so its safety distance grows
+        by that much. Older than ``neighbour_timeout``, it is lost. Sets :attr:`stale`: the
+        neighbours more than a control period older, which the status lists.
+        """
+        p = self.params
+        speed = virtual_point_speed(p['actuator.model'], p['actuator.max_linear_speed'],
+                                    p['actuator.base_length'], p['actuator.max_angular_speed'],
+                                    p['nid.l'])
+        own = self._stamps[self.robot]
+        ages = [max(0.0, own - self._stamps[n]) for n in names]
+        self.stale = tuple(n for n, age in zip(names, ages, strict=True)
+                           if age > 1.0 / p['rate_hz'])
+        lost = [n for n, age in zip(names, ages, strict=True) if age > p['neighbour_timeout']]
+        return [speed * age for age in ages], lost
 
     def idle(self, now: float, reason: str) -> List[Publication]:
         """Publish a zero command and a ``stopped`` status that says why."""
@@ -246,7 +275,7 @@ class ControllerLogic:
                  reason: str, deadlock: str = 'none') -> List[Publication]:
         report = ControllerStatus(now, self.robot, self.params['stage'], upsilon, lie_norm,
                                   status, slack, solve_time, phi_term, reason, deadlock,
-                                  sum(self.rejected.values()))
+                                  sum(self.rejected.values()), self.stale)
         return [(cmd_vel_topic(self.robot), Velocity(now, v, omega)),
                 (status_topic(self.robot), report)]
 

@@ -72,6 +72,8 @@ class ControllerStatus:
     deadlock: str = 'none'
     #: Inputs the controller has rejected so far (invalid odometry, requests), all reasons.
     rejected_inputs: int = 0
+    #: Neighbours whose pose was a control period older than the own pose (grown discs).
+    stale_neighbours: Tuple[str, ...] = ()
 
 
 @dataclass(frozen=True)

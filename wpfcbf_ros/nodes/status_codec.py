@@ -64,7 +64,8 @@ def status_to_pairs(status: ControllerStatus) -> Pairs:
     return [('robot', status.robot), ('stage', status.stage), ('qp_status', status.qp_status),
             *((k, repr(float(getattr(status, k)))) for k in _FLOATS),
             ('reason', status.reason), ('deadlock', status.deadlock),
-            ('rejected_inputs', str(status.rejected_inputs))]
+            ('rejected_inputs', str(status.rejected_inputs)),
+            ('stale_neighbours', ' '.join(status.stale_neighbours))]
 
 
 def status_from_pairs(pairs: Sequence[Tuple[str, str]], stamp: float) -> ControllerStatus:
@@ -85,7 +86,8 @@ def status_from_pairs(pairs: Sequence[Tuple[str, str]], stamp: float) -> Control
                                 numbers['lie_norm'], values['qp_status'], numbers['slack'],
                                 numbers['solve_time'], numbers['phi_term'],
                                 values.get('reason', ''), values.get('deadlock', 'none'),
-                                int(values.get('rejected_inputs', '0')))
+                                int(values.get('rejected_inputs', '0')),
+                                tuple(values.get('stale_neighbours', '').split()))
     except KeyError as exc:
         raise ValueError(f'controller status without key {exc.args[0]!r}') from exc
 

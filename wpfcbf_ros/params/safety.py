@@ -102,6 +102,10 @@ SAFETY_DIRECTIONS: Dict[str, Direction] = {
     'nid.l': Direction('fixed', 'it moves the virtual point, and with it every certified '
                                 'distance, by a jump'),
     'odom_timeout': Direction('decrease', 'the robot stops sooner on a stale own pose'),
+    'neighbour_timeout': Direction('decrease', 'the robot stops sooner on a lost neighbour '
+                                               '(with the action stop)'),
+    'neighbour_timeout_action': Direction('fixed', 'what a lost neighbour means is chosen at '
+                                                   'start'),
 }
 
 

@@ -180,6 +180,13 @@ CONTROLLER = _table(
               choices=('osqp', 'exact')),
     ParamSpec('odom_timeout', 'double', 0.5, 'own odometry older than this stops the robot (s)',
               minimum=0.0, exclusive_minimum=True),
+    ParamSpec('neighbour_timeout', 'double', 1.0,
+              "a neighbour's pose this much older than the own pose (by their stamps) is lost "
+              '(s); until then its safety distance grows by its reach in that time',
+              minimum=0.0, exclusive_minimum=True),
+    ParamSpec('neighbour_timeout_action', 'string', 'stop',
+              'past neighbour_timeout: stop the robot, or keep avoiding the growing disc',
+              choices=('stop', 'keep')),
     ParamSpec('cmd_vel_stamped', 'bool', False, 'publish geometry_msgs/TwistStamped',
               read_only=True),
     ParamSpec('allow_unsafe_changes', 'bool', False,

@@ -55,6 +55,7 @@ class UnicycleSimNode(Node):
     def __init__(self, *, ros_args: Sequence[str] = (), **kwargs: Any) -> None:
         super().__init__('unicycle_sim', **kwargs)
         self.logic = build_logic(self, SIMULATOR, SimulatorLogic, ros_args)
+        self.logic.log = self.get_logger().warning
         self.add_on_set_parameters_callback(validation_callback(fixed_parameters('simulator')))
         params = self.logic.params
         names = self.logic.fleet.names
