@@ -132,8 +132,8 @@ def test_odometry_out_of_order_or_duplicated_is_counted_not_used(stamps):
         if stamp > last:
             last = stamp
             assert ctl._poses['r'] == (0.1 * k, 0.5, 0.0)
-    late = len(stamps) - len({s for i, s in enumerate(stamps) if s > max(stamps[:i],
-                                                                          default=-1.0)})
+    accepted = {s for i, s in enumerate(stamps) if s > max(stamps[:i], default=-1.0)}
+    late = len(stamps) - len(accepted)
     assert sum(ctl.rejected.values()) == late
 
 
