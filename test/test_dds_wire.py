@@ -33,8 +33,8 @@ typesys = require('rosbags.typesys')
 ros = require('wpfcbf_ros.dds.ros_types')
 channels = require('wpfcbf_ros.dds.channels')
 
-from wpfcbf_ros.nodes.messages import (Clock, ControllerStatus, FleetEvents, FleetStatus,  # noqa: E402
-                                       Odometry, ParameterChange, Velocity)
+from wpfcbf_ros.nodes.messages import (  # noqa: E402
+    Clock, ControllerStatus, FleetEvents, FleetStatus, Odometry, ParameterChange, Velocity)
 
 STORE = typesys.get_typestore(typesys.Stores.ROS2_JAZZY)
 TYPES = [ros.Time, ros.Header, ros.Point, ros.Quaternion, ros.Pose, ros.PoseWithCovariance,

@@ -61,7 +61,7 @@ def test_min_norm_nd_small_cases():
 
 
 def crowded_rows(rng):
-    """A rung-3 instance: unit-ish rows, safety rows demanding more than actuators allow."""
+    """Return a rung-3 instance: unit-ish rows, safety rows asking more than actuators allow."""
     k = int(rng.integers(1, 5))
     a = rng.normal(size=2) * 10
     b = abs(rng.normal()) * 3 + 1.0
@@ -102,7 +102,7 @@ def test_safety_relaxed_rung_matches_quadprog(seed):
 
 
 def close_pair(rng):
-    """A robot closer than the safety distance to one or two neighbours, random headings."""
+    """Place a robot closer than the safety distance to one or two neighbours."""
     x, y = rng.uniform(-0.8, 0.8), rng.uniform(0.3, 0.7)
     pose = (x, y, rng.uniform(-np.pi, np.pi))
     neighbours = []
@@ -115,7 +115,7 @@ def close_pair(rng):
 
 
 def rung3_objective(controller, pose, neighbours, u):
-    """The rung-3 objective of a command, with its least slacks, and whether hard rows hold."""
+    """Return the rung-3 objective of a command (least slacks) and whether hard rows hold."""
     a, lower, upper = controller.qp_rows(pose, neighbours)
     k = len(neighbours)
     fcbf = max(0.0, lower[0] - a[0] @ u)

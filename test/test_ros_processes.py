@@ -59,9 +59,8 @@ BAD_FILES = {
     'unknown key in /**/controller': ('controller', '/**/controller:\n  ros__parameters:\n'
                                                     '    fcbf.gama: 2.0\n', 'fcbf.gama'),
     'unknown key in /**': ('controller', '/**:\n  ros__parameters:\n    gama: 2.0\n', 'gama'),
-    'another node\'s key in a named block': ('controller', '/robot_1/controller:\n'
-                                                            '  ros__parameters:\n'
-                                                            '    robots: [a]\n', 'robots'),
+    'another node\'s key in a named block': (
+        'controller', '/robot_1/controller:\n  ros__parameters:\n    robots: [a]\n', 'robots'),
     'supervisor: integer for a double': ('supervisor', '/supervisor:\n  ros__parameters:\n'
                                                        '    beta: 2\n', 'beta'),
     'simulator: bad pose count': ('unicycle_sim', '/unicycle_sim:\n  ros__parameters:\n'

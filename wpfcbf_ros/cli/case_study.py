@@ -21,7 +21,7 @@ from typing import Optional
 
 from wpfcbf_ros.runs.config import FleetConfig, load_fleet_config
 from wpfcbf_ros.runs.metrics import (FleetOutcome, outcome_metrics, run_outcome, write_metrics,
-                                      write_trajectories)
+                                     write_trajectories)
 from wpfcbf_ros.runs.run import perturbed, run_fleet
 
 __all__ = ['add_arguments', 'add_run_arguments', 'main', 'print_progress', 'warn_capacity',

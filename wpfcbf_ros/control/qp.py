@@ -49,6 +49,7 @@ __all__ = ['FCBF_WEIGHT', 'ROW_TOLERANCE', 'SAFETY_WEIGHT', 'STATUSES', 'FcbfQp'
 _USABLE = (osqp.SolverStatus.OSQP_SOLVED, osqp.SolverStatus.OSQP_SOLVED_INACCURATE,
            osqp.SolverStatus.OSQP_MAX_ITER_REACHED)
 
+
 class FcbfQp:
     """
     One robot's QP, built once and updated in place.

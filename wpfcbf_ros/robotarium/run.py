@@ -162,8 +162,8 @@ def run_outcome(run: RpsRun, params: Dict[str, Any]) -> FleetOutcome:
         last = np.flatnonzero(mine)[-1]
         history = tuple((float(t), stages[int(s)]) for r, t, s in rec['history'] if int(r) == i)
         mu1, mu2 = (float(w) for w in rec['weights'][i])
-        robot_params = dict(params['CONTROLLERS'][name], **{'barrier.mu1': mu1,
-                                                             'barrier.mu2': mu2})
+        robot_params = dict(params['CONTROLLERS'][name],
+                            **{'barrier.mu1': mu1, 'barrier.mu2': mu2})
         robots.append(RobotOutcome(name, history, robot_params,
                                    (float(rec['x'][last]), float(rec['y'][last]),
                                     float(rec['phi'][last])), float(rec['phi_term'][last])))

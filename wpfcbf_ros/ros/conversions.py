@@ -26,13 +26,14 @@ from wpfcbf_ros.nodes.wire import (base_frame, fill_odometry, fill_twist, ODOM_F
                                    read_odometry, read_velocity, seconds_to_stamp)
 
 
+__all__ = ['diagnostic', 'odometry_from_msg', 'odometry_msg', 'stamp_msg', 'transform_msg',
+           'twist_msg', 'velocity_from_msg']
+
+
 def stamp_msg(seconds: float) -> Time:
     """Return builtin_interfaces/Time of a time in seconds (simulated time, >= 0)."""
     sec, nanosec = seconds_to_stamp(max(seconds, 0.0))
     return Time(sec=sec, nanosec=nanosec)
-
-__all__ = ['diagnostic', 'odometry_from_msg', 'odometry_msg', 'stamp_msg', 'transform_msg',
-           'twist_msg', 'velocity_from_msg']
 
 
 def odometry_msg(odom: Odometry, robot: str, stamp: Time) -> OdometryMsg:
