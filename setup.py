@@ -29,16 +29,18 @@ setup(
         ('share/ament_index/resource_index/packages', [f'resource/{PACKAGE}']),
         (f'share/{PACKAGE}', ['package.xml']),
         (f'share/{PACKAGE}/launch', sorted(glob('launch/*.launch.py'))),
-        (f'share/{PACKAGE}/config', sorted(glob('config/*.yaml'))),
+        (f'share/{PACKAGE}/config', sorted(glob('config/*.yaml') + glob('config/*.rviz'))),
     ],
     python_requires='>=3.10',
     install_requires=['setuptools', 'numpy>=1.22', 'scipy>=1.8', 'osqp>=1.0', 'PyYAML>=5.4',
                       'matplotlib>=3.5'],
     extras_require={'test': ['pytest>=7', 'hypothesis>=6', 'quadprog>=0.1.11', 'cvxopt>=1.3',
-                             'daqp>=0.5', 'cyclonedds>=11.0', 'rosbags>=0.10',
+                             'daqp>=0.5', 'cyclonedds>=11.0', 'rosbags>=0.11',
                              'robotarium-python-simulator'],
                     'bench': ['quadprog>=0.1.11', 'cvxopt>=1.3', 'daqp>=0.5'],
                     'dds': ['cyclonedds>=11.0'],
+                    # rosbag2 bags (MCAP storage) written and read with rosbags' Jazzy types.
+                    'bag': ['rosbags>=0.11'],
                     'robotarium': ['robotarium-python-simulator'],
                     # ROS 2 Jazzy from PyPI (real rcl and Fast DDS), built for CPython 3.11.
                     'ros': [f'{name}; python_version == "3.11"' for name in (

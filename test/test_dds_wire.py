@@ -34,15 +34,17 @@ ros = require('wpfcbf_ros.dds.ros_types')
 channels = require('wpfcbf_ros.dds.channels')
 
 from wpfcbf_ros.nodes.messages import (Clock, ControllerStatus, FleetEvents, FleetStatus,  # noqa: E402
-                                       Odometry, ParameterChange, Velocity)
+                                       Marker, MarkerArray, Odometry, ParameterChange,
+                                       Velocity)
 
 STORE = typesys.get_typestore(typesys.Stores.ROS2_JAZZY)
 TYPES = [ros.Time, ros.Header, ros.Point, ros.Quaternion, ros.Pose, ros.PoseWithCovariance,
          ros.Vector3, ros.Twist, ros.TwistStamped, ros.TwistWithCovariance, ros.Odometry,
          ros.KeyValue, ros.DiagnosticStatus, ros.ParameterValue, ros.Parameter,
-         ros.ParameterEvent, ros.Clock]
-NUMPY = {'float64': np.float64, 'int64': np.int64, 'uint8': np.uint8, 'byte': np.uint8,
-         'bool': np.bool_, 'int32': np.int32, 'uint32': np.uint32}
+         ros.ParameterEvent, ros.Clock, ros.Duration, ros.ColorRGBA, ros.CompressedImage,
+         ros.UVCoordinate, ros.MeshFile, ros.Marker, ros.MarkerArray]
+NUMPY = {'float64': np.float64, 'float32': np.float32, 'int64': np.int64, 'uint8': np.uint8,
+         'byte': np.uint8, 'bool': np.bool_, 'int32': np.int32, 'uint32': np.uint32}
 
 
 def to_rosbags(obj, name):
@@ -85,6 +87,8 @@ def filled(cls, seed=0):
             values[f.name] = True
         elif isinstance(default, int):
             values[f.name] = int(rng.integers(1, 100))    # rosbags packs byte signed
+        elif isinstance(default, float) and 'float32' in str(f.type):
+            values[f.name] = float(np.float32(rng.normal()))      # exact in float32
         elif isinstance(default, float):
             values[f.name] = float(rng.normal())
         elif isinstance(default, str):
@@ -157,6 +161,29 @@ def test_channel_messages_serialise_like_rosbags_and_round_trip(topic, message):
         assert back.phi == pytest.approx(message.phi, abs=1e-12)
     else:
         assert back == message
+
+
+def test_markers_serialise_like_rosbags_and_round_trip():
+    markers = MarkerArray(7.25, (
+        Marker('boundary', 0, 'line_strip', scale=(0.01, 0.0, 0.0), color=(0.5, 0.25, 1.0, 1.0),
+               points=((0.0, 0.1), (0.2, -0.3), (0.0, 0.1))),
+        Marker('heading', 3, 'arrow', 0.4, -0.2, 1.25, (0.14, 0.01, 0.01), (0.0, 0.0, 0.0, 1.0)),
+        Marker('stage', 3, 'text', 0.4, -0.1, 0.0, (0.0, 0.0, 0.06), (0.0, 0.5, 0.0, 1.0),
+               text='robot_4: converged')))
+    ch = channels.channel('/fleet/markers')
+    sample = ch.encode(markers)
+    assert_same_bytes(sample)
+    assert [m.header.frame_id for m in sample.markers] == ['odom'] * 3
+    assert [(m.header.stamp.sec, m.header.stamp.nanosec) for m in sample.markers] == \
+        [(7, 250_000_000)] * 3
+    assert [m.type for m in sample.markers] == [4, 0, 9]
+    back = ch.decode(type(sample).deserialize(sample.serialize()), 0.0)
+    assert back.stamp == markers.stamp
+    for got, sent in zip(back.markers, markers.markers, strict=True):
+        assert got.yaw == pytest.approx(sent.yaw, abs=1e-12)
+        assert got.scale == pytest.approx(sent.scale, rel=1e-6)
+        assert (got.ns, got.id, got.kind, got.points, got.color, got.text) == \
+            (sent.ns, sent.id, sent.kind, sent.points, sent.color, sent.text)
 
 
 def test_stamped_twist_carries_the_frame_and_the_stamp():

@@ -40,6 +40,7 @@ PACKAGE = ET.parse(ROOT / 'package.xml').getroot()
 ROS_PACKAGES = {'rclpy': 'rclpy', 'rcl_interfaces': 'rcl_interfaces',
                 'builtin_interfaces': 'builtin_interfaces', 'diagnostic_msgs': 'diagnostic_msgs',
                 'geometry_msgs': 'geometry_msgs', 'nav_msgs': 'nav_msgs', 'std_msgs': 'std_msgs',
+                'visualization_msgs': 'visualization_msgs',
                 'tf2_ros': 'tf2_ros_py', 'launch': 'launch', 'launch_ros': 'launch_ros',
                 'launch_testing': 'launch_testing', 'launch_testing_ros': 'launch_testing_ros'}
 
@@ -127,10 +128,11 @@ def test_entry_points_name_modules_with_a_main():
 def test_data_files_install_every_launch_and_config_file():
     text = (ROOT / 'setup.py').read_text()
     assert "glob('launch/*.launch.py')" in text and "glob('config/*.yaml')" in text
+    assert "glob('config/*.rviz')" in text
     assert "f'share/{PACKAGE}/launch'" in text and "f'share/{PACKAGE}/config'" in text
     assert sorted(p.name for p in (ROOT / 'launch').iterdir() if p.is_file()) == \
         ['case_study.launch.py', 'robot.launch.py']
-    assert all(p.suffix == '.yaml' for p in (ROOT / 'config').iterdir())
+    assert all(p.suffix in ('.yaml', '.rviz') for p in (ROOT / 'config').iterdir())
 
 
 def imported_packages(path):

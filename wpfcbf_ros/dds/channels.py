@@ -28,17 +28,18 @@ from cyclonedds.util import duration
 
 from wpfcbf_ros.dds import ros_types as ros
 from wpfcbf_ros.fleet.launch_plan import controller_fqn
-from wpfcbf_ros.nodes.messages import Clock, Odometry, ParameterChange, Velocity
+from wpfcbf_ros.nodes.messages import (Clock, MarkerArray, Odometry, ParameterChange,
+                                       Velocity)
 from wpfcbf_ros.nodes.status_codec import (Diagnostic, events_diagnostic, events_from_pairs,
                                            fleet_status_diagnostic, fleet_status_from_pairs,
                                            status_diagnostic, status_from_pairs)
-from wpfcbf_ros.nodes.topics import CLOCK_TOPIC, EVENTS_TOPIC, FLEET_STATUS_TOPIC
-from wpfcbf_ros.nodes.wire import (base_frame, fill_odometry, fill_twist, read_odometry,
-                                   read_velocity, seconds_to_stamp, stamp_to_seconds)
+from wpfcbf_ros.nodes.topics import CLOCK_TOPIC, EVENTS_TOPIC, FLEET_STATUS_TOPIC, MARKERS_TOPIC
+from wpfcbf_ros.nodes.wire import (base_frame, fill_marker, fill_odometry, fill_twist,
+                                   read_marker, read_odometry, read_velocity, seconds_to_stamp,
+                                   stamp_to_seconds)
 
-__all__ = ['Channel', 'channel', 'clock_qos', 'dds_topic_name', 'parameter_event',
-           'parameter_value',
-           'reliable_qos', 'sensor_data_qos']
+__all__ = ['Channel', 'channel', 'clock_qos', 'dds_topic_name', 'marker_array',
+           'parameter_event', 'parameter_value', 'reliable_qos', 'sensor_data_qos']
 
 #: rcl_interfaces/msg/ParameterType constants, by Python type (bool before int).
 _PARAMETER_TYPES = ((bool, 1, 'bool_value'), (int, 2, 'integer_value'),
@@ -160,6 +161,21 @@ def _twist(robot: str, stamped: bool) -> Callable[[Velocity], Any]:
     return encode
 
 
+def marker_array(markers: MarkerArray) -> ros.MarkerArray:
+    """Return the fleet's markers as visualization_msgs/MarkerArray, each stamped."""
+    out = []
+    for marker in markers.markers:
+        msg = fill_marker(ros.Marker(), marker, lambda x, y: ros.Point(x, y, 0.0))
+        msg.header.stamp = _time(markers.stamp)
+        out.append(msg)
+    return ros.MarkerArray(out)
+
+
+def _read_markers(msg: ros.MarkerArray, now: float) -> MarkerArray:
+    stamp = stamp_to_seconds(msg.markers[0].header.stamp) if msg.markers else now
+    return MarkerArray(stamp, tuple(read_marker(m) for m in msg.markers))
+
+
 def channel(topic: str, cmd_vel_stamped: bool = False) -> Channel:
     """
     Return the channel of one of the node logic's topics (SPEC §8).
@@ -177,6 +193,8 @@ def channel(topic: str, cmd_vel_stamped: bool = False) -> Channel:
         return Channel(ros.DiagnosticStatus, reliable_qos(),
                        lambda e: _diagnostic(events_diagnostic(e)),
                        lambda m, now: events_from_pairs(_pairs(m), now))
+    if topic == MARKERS_TOPIC:
+        return Channel(ros.MarkerArray, reliable_qos(), marker_array, _read_markers)
     if topic == FLEET_STATUS_TOPIC:
         return Channel(ros.DiagnosticStatus, reliable_qos(),
                        lambda s: _diagnostic(fleet_status_diagnostic(s)),

@@ -28,10 +28,11 @@ from cyclonedds.idl import IdlStruct
 from cyclonedds.idl.annotations import final
 import cyclonedds.idl.types as t
 
-__all__ = ['Clock', 'DiagnosticStatus', 'Header', 'KeyValue', 'Odometry', 'Parameter',
+__all__ = ['Clock', 'ColorRGBA', 'CompressedImage', 'DiagnosticStatus', 'Duration', 'Header',
+           'KeyValue', 'Marker', 'MarkerArray', 'MeshFile', 'Odometry', 'Parameter',
            'ParameterEvent', 'ParameterValue', 'Point', 'Pose', 'PoseWithCovariance',
-           'Quaternion', 'Time', 'Twist', 'TwistStamped', 'TwistWithCovariance', 'Vector3',
-           'ros_type_name']
+           'Quaternion', 'Time', 'Twist', 'TwistStamped', 'TwistWithCovariance', 'UVCoordinate',
+           'Vector3', 'ros_type_name']
 
 
 def ros_type_name(dds_type: type) -> str:
@@ -215,3 +216,85 @@ class Clock(IdlStruct, typename='rosgraph_msgs::msg::dds_::Clock_'):
     """rosgraph_msgs/msg/Clock: simulated time, published on ``/clock``."""
 
     clock: Time = field(default_factory=Time)
+
+
+@final
+@dataclass
+class Duration(IdlStruct, typename='builtin_interfaces::msg::dds_::Duration_'):
+    """builtin_interfaces/msg/Duration."""
+
+    sec: t.int32 = 0
+    nanosec: t.uint32 = 0
+
+
+@final
+@dataclass
+class ColorRGBA(IdlStruct, typename='std_msgs::msg::dds_::ColorRGBA_'):
+    """std_msgs/msg/ColorRGBA."""
+
+    r: t.float32 = 0.0
+    g: t.float32 = 0.0
+    b: t.float32 = 0.0
+    a: t.float32 = 0.0
+
+
+@final
+@dataclass
+class CompressedImage(IdlStruct, typename='sensor_msgs::msg::dds_::CompressedImage_'):
+    """sensor_msgs/msg/CompressedImage (a Marker's texture)."""
+
+    header: Header = field(default_factory=Header)
+    format: str = ''
+    data: t.sequence[t.uint8] = field(default_factory=list)
+
+
+@final
+@dataclass
+class UVCoordinate(IdlStruct, typename='visualization_msgs::msg::dds_::UVCoordinate_'):
+    """visualization_msgs/msg/UVCoordinate."""
+
+    u: t.float32 = 0.0
+    v: t.float32 = 0.0
+
+
+@final
+@dataclass
+class MeshFile(IdlStruct, typename='visualization_msgs::msg::dds_::MeshFile_'):
+    """visualization_msgs/msg/MeshFile."""
+
+    filename: str = ''
+    data: t.sequence[t.uint8] = field(default_factory=list)
+
+
+@final
+@dataclass
+class Marker(IdlStruct, typename='visualization_msgs::msg::dds_::Marker_'):
+    """visualization_msgs/msg/Marker (Jazzy: with texture, UV coordinates and mesh file)."""
+
+    header: Header = field(default_factory=Header)
+    ns: str = ''
+    id: t.int32 = 0
+    type: t.int32 = 0
+    action: t.int32 = 0
+    pose: Pose = field(default_factory=Pose)
+    scale: Vector3 = field(default_factory=Vector3)
+    color: ColorRGBA = field(default_factory=ColorRGBA)
+    lifetime: Duration = field(default_factory=Duration)
+    frame_locked: bool = False
+    points: t.sequence[Point] = field(default_factory=list)
+    colors: t.sequence[ColorRGBA] = field(default_factory=list)
+    texture_resource: str = ''
+    texture: CompressedImage = field(default_factory=CompressedImage)
+    uv_coordinates: t.sequence[UVCoordinate] = field(default_factory=list)
+    text: str = ''
+    mesh_resource: str = ''
+    mesh_file: MeshFile = field(default_factory=MeshFile)
+    mesh_use_embedded_materials: bool = False
+
+
+@final
+@dataclass
+class MarkerArray(IdlStruct, typename='visualization_msgs::msg::dds_::MarkerArray_'):
+    """visualization_msgs/msg/MarkerArray."""
+
+    markers: t.sequence[Marker] = field(default_factory=list)

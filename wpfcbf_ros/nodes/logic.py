@@ -30,11 +30,12 @@ from wpfcbf_ros.errors import ParameterError
 from wpfcbf_ros.fleet.algorithm1 import Algorithm1, resolve_mu_safe
 from wpfcbf_ros.fleet.launch_plan import controller_fqn
 from wpfcbf_ros.fleet.simulator import StepReport, UnicycleFleet
+from wpfcbf_ros.nodes.markers import fleet_markers, supervisor_boundary
 from wpfcbf_ros.nodes.messages import (Clock, ControllerStatus, FleetEvents, FleetStatus,
                                        Odometry, ParameterChange, Velocity)
 from wpfcbf_ros.nodes.topics import (CLOCK_TOPIC, cmd_vel_topic, EVENTS_TOPIC,
-                                     FLEET_STATUS_TOPIC, odom_topic, parameter_topic,
-                                     status_topic)
+                                     FLEET_STATUS_TOPIC, MARKERS_TOPIC, odom_topic,
+                                     parameter_topic, status_topic)
 from wpfcbf_ros.params.schema import SUPERVISOR
 from wpfcbf_ros.params.validate import validate_parameters
 
@@ -229,7 +230,13 @@ class SimulatorLogic:
 
 
 class SupervisorLogic:
-    """Algorithm 1 over the fleet: controller statuses in, stage switches and fleet status out."""
+    """
+    Algorithm 1 over the fleet: controller statuses in, stage switches and fleet status out.
+
+    With ``markers_hz > 0`` it also takes every robot's odometry and publishes the fleet's
+    markers (``/fleet/markers``): the boundary of G, built once, and each robot's virtual
+    point, safety disc, headings and stage.
+    """
 
     def __init__(self, params: Mapping[str, Any], strict: bool = False) -> None:
         self.params = validate_parameters(SUPERVISOR, params, strict=strict)
@@ -240,18 +247,39 @@ class SupervisorLogic:
         self._sent: Dict[str, Tuple[ParameterChange, float]] = {}
         #: Each robot's last reported deadlock state (``none``, ``stalled``, ``detour``).
         self.deadlocks: Dict[str, str] = {name: 'none' for name in self.params['robots']}
+        #: Each robot's last odometry and last reported phi_term (for the markers).
+        self.poses: Dict[str, Odometry] = {}
+        self.phi_terms: Dict[str, float] = {}
+        self.markers_on = self.params['markers_hz'] > 0.0
+        self._boundary = supervisor_boundary(self.params) if self.markers_on else None
 
     def subscriptions(self) -> Dict[str, Handler]:
-        """Return every robot's status topic."""
-        return {status_topic(name): self.status_callback for name in self.params['robots']}
+        """Return every robot's status topic, and its odometry when markers are on."""
+        subs: Dict[str, Handler] = {status_topic(name): self.status_callback
+                                    for name in self.params['robots']}
+        if self.markers_on:
+            subs.update({odom_topic(name): self._odom_callback(name)
+                         for name in self.params['robots']})
+        return subs
 
     def publications(self) -> List[str]:
         """Return the topics this node publishes on."""
-        return [*(parameter_topic(name) for name in self.params['robots']), FLEET_STATUS_TOPIC]
+        return [*(parameter_topic(name) for name in self.params['robots']), FLEET_STATUS_TOPIC,
+                *([MARKERS_TOPIC] if self.markers_on else [])]
 
     def timers(self) -> List[Tuple[float, Handler]]:
-        """Return the fleet status timer."""
-        return [(1.0 / self.params['rate_hz'], self.timer_callback)]
+        """Return the fleet status timer, and the markers timer when markers are on."""
+        timers: List[Tuple[float, Handler]] = [(1.0 / self.params['rate_hz'],
+                                                self.timer_callback)]
+        if self.markers_on:
+            timers.append((1.0 / self.params['markers_hz'], self.markers_callback))
+        return timers
+
+    def _odom_callback(self, robot: str) -> Handler:
+        def callback(msg: Odometry, now: float) -> List[Publication]:
+            self.poses[robot] = msg
+            return []
+        return callback
 
     def status_callback(self, msg: ControllerStatus, now: float) -> List[Publication]:
         """
@@ -263,6 +291,8 @@ class SupervisorLogic:
         if msg.robot not in self.deadlocks:
             return []
         self.deadlocks[msg.robot] = msg.deadlock
+        if msg.qp_status != 'stopped':
+            self.phi_terms[msg.robot] = msg.phi_term
         if msg.stage != self.algorithm.stage(msg.robot):
             return self._resend(msg.robot, now)
         if msg.qp_status == 'stopped' and msg.reason:
@@ -290,6 +320,16 @@ class SupervisorLogic:
         stalled = tuple(r for r, state in self.deadlocks.items() if state != 'none')
         return [(FLEET_STATUS_TOPIC, FleetStatus(now, stages, self.algorithm.all_converged,
                                                  stalled))]
+
+    def markers_callback(self, now: float) -> List[Publication]:
+        """Publish the markers of G and of every robot heard from (none when markers are off)."""
+        if self._boundary is None:
+            return []
+        stages = {r: self.algorithm.stage(r) for r in self.params['robots']}
+        return [(MARKERS_TOPIC, fleet_markers(now, self._boundary, self.params['robots'],
+                                              self.poses, stages, self.phi_terms,
+                                              self.params['nid.l'],
+                                              self.params['safety.distance']))]
 
     @property
     def done(self) -> bool:

@@ -22,9 +22,21 @@ converts them to and from nav_msgs/Odometry, geometry_msgs/Twist and the status 
 from dataclasses import dataclass
 from typing import Any, Tuple
 
-__all__ = ['Clock', 'ControllerStatus', 'FleetEvents', 'FleetStatus', 'Odometry',
-           'ParameterChange',
-           'Velocity']
+__all__ = [
+    'MARKER_KINDS',
+    'Clock',
+    'ControllerStatus',
+    'FleetEvents',
+    'FleetStatus',
+    'Marker',
+    'MarkerArray',
+    'Odometry',
+    'ParameterChange',
+    'Velocity',
+]
+
+#: Marker kinds, named after visualization_msgs/Marker's types (their values there).
+MARKER_KINDS = {'arrow': 0, 'cylinder': 3, 'sphere': 2, 'line_strip': 4, 'text': 9}
 
 
 @dataclass(frozen=True)
@@ -104,3 +116,34 @@ class Clock:
     """Simulated time (s), as the simulator publishes it on ``/clock``."""
 
     stamp: float
+
+
+@dataclass(frozen=True)
+class Marker:
+    """
+    One visualization_msgs/Marker in frame ``odom``, planar.
+
+    ``kind`` is a key of :data:`MARKER_KINDS`; ``(x, y, yaw)`` its pose (an arrow points along
+    ``yaw``); ``scale`` as the Marker's (m: an arrow's length, shaft and head diameters; a
+    line's width in x; a text's height in z); ``color`` is (r, g, b, a) in [0, 1]; ``points``
+    the vertices of a line strip.
+    """
+
+    ns: str
+    id: int
+    kind: str
+    x: float = 0.0
+    y: float = 0.0
+    yaw: float = 0.0
+    scale: Tuple[float, float, float] = (1.0, 1.0, 1.0)
+    color: Tuple[float, float, float, float] = (1.0, 1.0, 1.0, 1.0)
+    points: Tuple[Tuple[float, float], ...] = ()
+    text: str = ''
+
+
+@dataclass(frozen=True)
+class MarkerArray:
+    """The supervisor's view of the fleet for RViz and Foxglove: a MarkerArray."""
+
+    stamp: float
+    markers: Tuple[Marker, ...]

@@ -18,6 +18,7 @@ __all__ = [
     'CLOCK_TOPIC',
     'EVENTS_TOPIC',
     'FLEET_STATUS_TOPIC',
+    'MARKERS_TOPIC',
     'cmd_vel_topic',
     'odom_topic',
     'parameter_topic',
@@ -30,6 +31,8 @@ CLOCK_TOPIC = '/clock'
 EVENTS_TOPIC = '/fleet/events'
 #: The supervisor's stages of every robot.
 FLEET_STATUS_TOPIC = '/fleet/status'
+#: The supervisor's markers of G and the robots (visualization_msgs/MarkerArray, frame odom).
+MARKERS_TOPIC = '/fleet/markers'
 
 
 def odom_topic(robot: str) -> str:

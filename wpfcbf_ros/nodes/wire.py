@@ -21,13 +21,16 @@ Stamps are not set here: each transport writes its own clock's time.
 """
 
 import math
-from typing import Any, Tuple
+from typing import Any, Callable, Tuple
 
 from wpfcbf_ros.core.angles import quaternion_from_yaw, yaw_from_quaternion
-from wpfcbf_ros.nodes.messages import Odometry, Velocity
+from wpfcbf_ros.nodes.messages import Marker, MARKER_KINDS, Odometry, Velocity
 
-__all__ = ['ODOM_FRAME', 'base_frame', 'fill_odometry', 'fill_twist', 'read_odometry',
-           'read_velocity', 'seconds_to_stamp', 'stamp_to_seconds']
+__all__ = ['ODOM_FRAME', 'base_frame', 'fill_marker', 'fill_odometry', 'fill_twist',
+           'read_marker', 'read_odometry', 'read_velocity', 'seconds_to_stamp',
+           'stamp_to_seconds']
+
+_KIND_NAMES = {code: name for name, code in MARKER_KINDS.items()}
 
 #: The world frame of odometry (REP 105).
 ODOM_FRAME = 'odom'
@@ -90,3 +93,50 @@ def read_velocity(msg: Any, now: float) -> Velocity:
     """Return the command of a geometry_msgs/Twist or TwistStamped, received at ``now``."""
     twist = msg.twist if hasattr(msg, 'header') else msg
     return Velocity(now, twist.linear.x, twist.angular.z)
+
+
+def fill_marker(msg: Any, marker: Marker, point: Callable[[float, float], Any]) -> Any:
+    """
+    Fill a visualization_msgs/Marker (frame ``odom``, action ADD, no lifetime); return it.
+
+    ``point(x, y)`` makes a geometry_msgs/Point of the message's library; the stamp is left to
+    the transport.
+    """
+    msg.header.frame_id = ODOM_FRAME
+    msg.ns = marker.ns
+    msg.id = marker.id
+    msg.type = MARKER_KINDS[marker.kind]
+    msg.action = 0
+    msg.pose.position.x = marker.x
+    msg.pose.position.y = marker.y
+    q = msg.pose.orientation
+    q.x, q.y, q.z, q.w = quaternion_from_yaw(marker.yaw)
+    msg.scale.x, msg.scale.y, msg.scale.z = marker.scale
+    c = msg.color
+    c.r, c.g, c.b, c.a = marker.color
+    msg.points = [point(x, y) for x, y in marker.points]
+    msg.text = marker.text
+    return msg
+
+
+def read_marker(msg: Any) -> Marker:
+    """
+    Return the planar marker of a visualization_msgs/Marker of one of the kinds we draw.
+
+    Raises
+    ------
+    ValueError
+        A marker type that :data:`MARKER_KINDS` does not name.
+
+    """
+    kind = _KIND_NAMES.get(int(msg.type))
+    if kind is None:
+        raise ValueError(f'marker {msg.ns}/{msg.id}: type {msg.type} is none of '
+                         f'{sorted(MARKER_KINDS)}')
+    q = msg.pose.orientation
+    return Marker(msg.ns, int(msg.id), kind, float(msg.pose.position.x),
+                  float(msg.pose.position.y), yaw_from_quaternion(q.x, q.y, q.z, q.w),
+                  (float(msg.scale.x), float(msg.scale.y), float(msg.scale.z)),
+                  (float(msg.color.r), float(msg.color.g), float(msg.color.b),
+                   float(msg.color.a)),
+                  tuple((float(p.x), float(p.y)) for p in msg.points), str(msg.text))

@@ -228,6 +228,10 @@ SUPERVISOR = _table(
               'controllers); in process and over DDS always the topic',
               choices=('service', 'topic'), read_only=True),
     ParamSpec('shutdown_on_converged', 'bool', False, 'exit once every robot has converged'),
+    ParamSpec('markers_hz', 'double', 2.0, 'rate of the markers on /fleet/markers (Hz); 0 '
+              'publishes none', minimum=0.0, read_only=True),
+    ParamSpec('safety.distance', 'double', 0.2, 'diameter of the safety discs drawn round the '
+              'virtual points on /fleet/markers (m)', minimum=0.0, exclusive_minimum=True),
     USE_SIM_TIME,
     *BARRIER.values(),
 )

@@ -16,14 +16,15 @@
 
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
-from geometry_msgs.msg import TransformStamped, Twist, TwistStamped
+from geometry_msgs.msg import Point, TransformStamped, Twist, TwistStamped
 from nav_msgs.msg import Odometry as OdometryMsg
+from visualization_msgs.msg import Marker as MarkerMsg, MarkerArray as MarkerArrayMsg
 
 from wpfcbf_ros.core.angles import quaternion_from_yaw
-from wpfcbf_ros.nodes.messages import Odometry, Velocity
+from wpfcbf_ros.nodes.messages import MarkerArray, Odometry, Velocity
 from wpfcbf_ros.nodes.status_codec import Diagnostic
-from wpfcbf_ros.nodes.wire import (base_frame, fill_odometry, fill_twist, ODOM_FRAME,
-                                   read_odometry, read_velocity, seconds_to_stamp)
+from wpfcbf_ros.nodes.wire import (base_frame, fill_marker, fill_odometry, fill_twist,
+                                   ODOM_FRAME, read_odometry, read_velocity, seconds_to_stamp)
 
 
 def stamp_msg(seconds: float) -> Time:
@@ -31,8 +32,8 @@ def stamp_msg(seconds: float) -> Time:
     sec, nanosec = seconds_to_stamp(max(seconds, 0.0))
     return Time(sec=sec, nanosec=nanosec)
 
-__all__ = ['diagnostic', 'odometry_from_msg', 'odometry_msg', 'stamp_msg', 'transform_msg',
-           'twist_msg', 'velocity_from_msg']
+__all__ = ['diagnostic', 'marker_array_msg', 'odometry_from_msg', 'odometry_msg', 'stamp_msg',
+           'transform_msg', 'twist_msg', 'velocity_from_msg']
 
 
 def odometry_msg(odom: Odometry, robot: str, stamp: Time) -> OdometryMsg:
@@ -84,3 +85,13 @@ def diagnostic(d: Diagnostic) -> DiagnosticStatus:
     msg.message = d.message
     msg.values = [KeyValue(key=k, value=v) for k, v in d.pairs]
     return msg
+
+
+def marker_array_msg(markers: MarkerArray, stamp: Time) -> MarkerArrayMsg:
+    """Return visualization_msgs/MarkerArray of the fleet's markers, each stamped ``stamp``."""
+    out = []
+    for marker in markers.markers:
+        msg = fill_marker(MarkerMsg(), marker, lambda x, y: Point(x=x, y=y, z=0.0))
+        msg.header.stamp = stamp
+        out.append(msg)
+    return MarkerArrayMsg(markers=out)

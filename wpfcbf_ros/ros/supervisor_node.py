@@ -20,26 +20,32 @@ through ``AsyncParameterClient.set_parameters_atomically`` (``stage``, ``barrier
 ``barrier.mu2`` all together or not at all), retried until the controller answers. With
 ``switch_transport: topic`` it is published on
 ``/<robot>/controller/parameter_requests`` instead, as controllers over raw DDS take it, and
-resent while the controller reports another stage. Publishes ``/fleet/status`` at ``rate_hz``.
+resent while the controller reports another stage. Publishes ``/fleet/status`` at ``rate_hz``
+and, from every ``/<robot>/odom`` (sensor-data QoS), ``/fleet/markers``
+(visualization_msgs/MarkerArray) at ``markers_hz`` unless it is 0.
 With ``shutdown_on_converged`` the node exits (code 0) once every robot has converged.
 """
 
 from typing import Any, Dict, Optional, Sequence
 
 from diagnostic_msgs.msg import DiagnosticStatus
+from nav_msgs.msg import Odometry
 from rcl_interfaces.msg import ParameterEvent
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.parameter_client import AsyncParameterClient
+from rclpy.qos import qos_profile_sensor_data
 from rclpy.task import Future
+from visualization_msgs.msg import MarkerArray
 
 from wpfcbf_ros.fleet.launch_plan import controller_fqn
 from wpfcbf_ros.nodes.logic import SupervisorLogic
 from wpfcbf_ros.nodes.messages import FleetStatus, ParameterChange
 from wpfcbf_ros.nodes.status_codec import fleet_status_diagnostic, status_from_pairs
-from wpfcbf_ros.nodes.topics import FLEET_STATUS_TOPIC, parameter_topic, status_topic
+from wpfcbf_ros.nodes.topics import (FLEET_STATUS_TOPIC, MARKERS_TOPIC, odom_topic,
+                                     parameter_topic, status_topic)
 from wpfcbf_ros.params.schema import SUPERVISOR
-from wpfcbf_ros.ros.conversions import diagnostic
+from wpfcbf_ros.ros.conversions import diagnostic, marker_array_msg, odometry_from_msg
 from wpfcbf_ros.ros.parameters import validation_callback
 from wpfcbf_ros.ros.shell import build_logic, fixed_parameters, node_seconds, run
 
@@ -68,7 +74,19 @@ class SupervisorNode(Node):
         self.status_subscriptions = [
             self.create_subscription(DiagnosticStatus, status_topic(r), self.status_callback, 10)
             for r in params['robots']]
+        self.markers_publisher = self.odom_subscriptions = self.markers_timer = None
+        if self.logic.markers_on:
+            self.markers_publisher = self.create_publisher(MarkerArray, MARKERS_TOPIC, 10)
+            handlers = self.logic.subscriptions()
+            self.odom_subscriptions = [
+                self.create_subscription(Odometry, odom_topic(r),
+                                         self._odom_callback(handlers[odom_topic(r)]),
+                                         qos_profile_sensor_data)
+                for r in params['robots']]
         self.timer = self.create_timer(1.0 / params['rate_hz'], self.timer_callback)
+        if self.logic.markers_on:
+            self.markers_timer = self.create_timer(1.0 / params['markers_hz'],
+                                                   self.markers_callback)
         self.get_logger().info(
             f'Algorithm 1 over {len(params["robots"])} robots: mu_large = '
             f'{params["mu_large"]:g}, mu_safe = {self.logic.algorithm.mu_safe:.3g}')
@@ -76,6 +94,17 @@ class SupervisorNode(Node):
     def now(self) -> float:
         """Return the node clock in seconds."""
         return node_seconds(self)
+
+    def _odom_callback(self, handler):
+        def callback(msg: Odometry) -> None:
+            handler(odometry_from_msg(msg), self.now())
+        return callback
+
+    def markers_callback(self) -> None:
+        """Publish the fleet's markers, stamped with the node clock."""
+        stamp = self.get_clock().now().to_msg()
+        for _, markers in self.logic.markers_callback(self.now()):
+            self.markers_publisher.publish(marker_array_msg(markers, stamp))
 
     def status_callback(self, msg: DiagnosticStatus) -> None:
         """Feed a controller's status to Algorithm 1; queue the switch it causes."""
