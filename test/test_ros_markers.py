@@ -88,8 +88,8 @@ def test_markers_match_the_barrier_and_the_odometry(executor):
         point = markers[('virtual_point', index)]
         assert point.type == Marker.SPHERE
         expected = (pose.position.x + arm * math.cos(phi), pose.position.y + arm * math.sin(phi))
-        assert (point.pose.position.x, point.pose.position.y) == pytest.approx(expected,
-                                                                                abs=1e-9)
+        got = (point.pose.position.x, point.pose.position.y)
+        assert got == pytest.approx(expected, abs=1e-9)
         heading = markers[('heading', index)]
         assert heading.type == Marker.ARROW and yaw(heading.pose.orientation) == \
             pytest.approx(phi, abs=1e-9)

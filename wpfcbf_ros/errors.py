@@ -14,7 +14,7 @@
 
 """Exception types of wpfcbf_ros; each subclasses a builtin so callers can catch either."""
 
-__all__ = ['BarrierDomainError', 'ParameterError']
+__all__ = ['BagError', 'BarrierDomainError', 'ParameterError']
 
 
 class ParameterError(ValueError):
@@ -28,3 +28,7 @@ class ParameterError(ValueError):
 
 class BarrierDomainError(ValueError):
     """The barrier is evaluated where it is undefined (the polar centre, R_G = 0) or on NaN."""
+
+
+class BagError(ValueError):
+    """A bag that cannot be written or read as a fleet run; the message names what is wrong."""

@@ -17,17 +17,20 @@
 import argparse
 from pathlib import Path
 import sys
+from typing import Any, Callable, Optional
 
-from wpfcbf_ros.fleet.config import load_fleet_config
+from wpfcbf_ros.cli.dds_support import import_bag
+from wpfcbf_ros.fleet.config import FleetConfig, load_fleet_config
 from wpfcbf_ros.fleet.metrics import (FleetOutcome, outcome_metrics, run_outcome, write_metrics,
                                       write_trajectories)
 from wpfcbf_ros.fleet.run import perturbed, run_fleet
 
-__all__ = ['add_arguments', 'add_run_arguments', 'main', 'print_progress', 'write_outputs']
+__all__ = ['add_arguments', 'add_run_arguments', 'main', 'open_bag', 'print_progress',
+           'write_outputs']
 
 
 def add_run_arguments(parser: argparse.ArgumentParser, out: str, out_note: str = '') -> None:
-    """Add the options of a fleet run: ``--params``, ``--out``, ``--duration``, ``--no-plot``."""
+    """Add a fleet run's options: --params, --out, --duration, --no-plot and --bag."""
     parser.add_argument('--params', type=Path, default=None,
                         help='ROS 2 parameter file (default: config/case_study.yaml)')
     parser.add_argument('--out', type=Path, default=Path(out),
@@ -35,6 +38,18 @@ def add_run_arguments(parser: argparse.ArgumentParser, out: str, out_note: str =
     parser.add_argument('--duration', type=float, default=60.0,
                         help='simulated seconds at most (default: 60)')
     parser.add_argument('--no-plot', action='store_true', help='skip the figure')
+    parser.add_argument('--bag', type=Path, default=None, metavar='DIR',
+                        help='also record everything the nodes publish into a rosbag2 bag '
+                             '(MCAP) in DIR, a new folder')
+
+
+def open_bag(args: argparse.Namespace, config: FleetConfig,
+             clock: Optional[Callable[[], float]] = None) -> Any:
+    """Return a bag writer on ``args.bag`` for the fleet of ``config``, or None without --bag."""
+    if args.bag is None:
+        return None
+    stamped = any(p['cmd_vel_stamped'] for p in config.controllers.values())
+    return import_bag().BagWriter(args.bag, config.robots, stamped, clock)
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -52,11 +67,19 @@ def print_progress(t: float, converged: int, robots: int) -> None:
 
 
 def main(args: argparse.Namespace) -> int:
-    """Run the case study and write metrics.json, trajectories.csv and the figure."""
+    """Run the case study and write metrics.json, trajectories.csv, the figure and the bag."""
     config = perturbed(load_fleet_config(args.params), args.seed)
     print(f'case study: {len(config.robots)} robots, parameters from {config.source}')
-    run = run_fleet(config, args.duration, progress=print_progress)
+    bag = open_bag(args, config)
+    try:
+        run = run_fleet(config, args.duration, progress=print_progress,
+                        listeners=[bag] if bag else [])
+    finally:
+        if bag is not None:
+            bag.close()
     sys.stderr.write('\n')
+    if bag is not None:
+        print(f'wrote the bag {args.bag}/ ({sum(bag.counts.values())} messages)')
     return write_outputs(run_outcome(run), args)
 
 

@@ -12,12 +12,12 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""Import the Cyclone DDS transport for a subcommand, with a clear message when it is missing."""
+"""Import an optional part (DDS, bags) for a subcommand; say how to install it if missing."""
 
 import importlib
 from types import ModuleType
 
-__all__ = ['MissingDependencyError', 'import_dds']
+__all__ = ['MissingDependencyError', 'import_bag', 'import_dds']
 
 
 class MissingDependencyError(RuntimeError):
@@ -42,3 +42,23 @@ def import_dds(module: str) -> ModuleType:
         raise MissingDependencyError(
             "the DDS transport needs cyclonedds: python3 -m pip install 'wpfcbf_ros[dds]' "
             '(or pip install cyclonedds)') from None
+
+
+def import_bag() -> ModuleType:
+    """
+    Return ``wpfcbf_ros.fleet.bag``.
+
+    Raises
+    ------
+    MissingDependencyError
+        ``rosbags`` is not installed; the message says how to install it.
+
+    """
+    try:
+        return importlib.import_module('wpfcbf_ros.fleet.bag')
+    except ModuleNotFoundError as exc:
+        if not (exc.name or '').startswith('rosbags'):
+            raise
+        raise MissingDependencyError(
+            "bags need rosbags: python3 -m pip install 'wpfcbf_ros[bag]' "
+            '(or pip install rosbags)') from None

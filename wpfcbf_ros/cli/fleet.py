@@ -18,7 +18,7 @@ import argparse
 import sys
 from typing import Dict, List, Tuple
 
-from wpfcbf_ros.cli.case_study import add_run_arguments, print_progress, write_outputs
+from wpfcbf_ros.cli.case_study import add_run_arguments, open_bag, print_progress, write_outputs
 from wpfcbf_ros.cli.dds_support import import_dds
 from wpfcbf_ros.dds.faults import parse_fault
 from wpfcbf_ros.fleet.config import default_params_file, load_fleet_config
@@ -55,26 +55,37 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def main(args: argparse.Namespace) -> int:
-    """Run the fleet; write metrics.json, trajectories.csv and the figure to ``--out``."""
+    """Run the fleet; write metrics.json, trajectories.csv, the figure and the bag (--bag)."""
     params = args.params or default_params_file()
     if args.transport == 'inprocess':
         if args.inject:
             print('wpfcbf fleet: error: --inject needs --transport dds', file=sys.stderr)
             return 2
         config = load_fleet_config(params)
-        outcome = run_outcome(run_fleet(config, args.duration, progress=print_progress))
+        bag = open_bag(args, config)
+        try:
+            outcome = run_outcome(run_fleet(config, args.duration, progress=print_progress,
+                                            listeners=[bag] if bag else []))
+        finally:
+            if bag is not None:
+                bag.close()
     else:
         launcher = import_dds('fleet_launcher')
         faults: Dict[str, List[str]] = {}
         for key, rule in args.inject:
             faults.setdefault(key, []).append(rule)
         print(f'fleet over DDS: parameters from {params}, node logs in {args.out / "logs"}')
+        bag = open_bag(args, load_fleet_config(params))
         try:
             outcome = launcher.run_fleet_dds(params, args.out / 'logs', args.duration,
                                              loopback=args.loopback, faults=faults,
-                                             progress=print_progress).outcome
+                                             progress=print_progress,
+                                             listeners=[bag] if bag else []).outcome
         except launcher.LaunchError as exc:
             print(f'\nwpfcbf fleet: error: {exc}', file=sys.stderr)
             return 1
+        finally:
+            if bag is not None:
+                bag.close()
     sys.stderr.write('\n')
     return write_outputs(outcome, args)

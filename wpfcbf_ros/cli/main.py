@@ -20,7 +20,7 @@ from typing import List, Optional
 
 from wpfcbf_ros.cli import bench, campaign, case_study, fleet, node, robotarium
 from wpfcbf_ros.cli.dds_support import MissingDependencyError
-from wpfcbf_ros.errors import ParameterError
+from wpfcbf_ros.errors import BagError, ParameterError
 
 __all__ = ['main']
 
@@ -48,11 +48,11 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Optional[List[str]] = None) -> int:
-    """Run ``wpfcbf``; a bad parameter stops with a message naming it (exit code 2)."""
+    """Run ``wpfcbf``; a bad parameter or bag stops with a message naming it (exit code 2)."""
     args = build_parser().parse_args(argv)
     try:
         return args.run(args)
-    except (ParameterError, MissingDependencyError) as exc:
+    except (ParameterError, MissingDependencyError, BagError) as exc:
         print(f'wpfcbf: error: {exc}', file=sys.stderr)
         return 2
 

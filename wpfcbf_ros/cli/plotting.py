@@ -15,19 +15,20 @@
 """The case study figure, after the paper's Fig. 1, and its optional animation."""
 
 from pathlib import Path
-from typing import Any, Dict
+from typing import Any, Dict, Optional, Sequence
 
 from matplotlib.animation import FuncAnimation, PillowWriter
 from matplotlib.figure import Figure
-from matplotlib.patches import Rectangle, Wedge
+from matplotlib.patches import Circle, Rectangle, Wedge
 import numpy as np
 
 from wpfcbf_ros.control.controller import barrier_from_parameters
 from wpfcbf_ros.core.angles import wrap_angle
 from wpfcbf_ros.fleet.metrics import FleetOutcome
 from wpfcbf_ros.fleet.run import COLUMNS
+from wpfcbf_ros.nodes.messages import MarkerArray
 
-__all__ = ['plot_case_study', 'write_animation']
+__all__ = ['plot_case_study', 'plot_markers', 'write_animation']
 
 FOV_HALF_ANGLE_DEG = 60.0
 FOV_RADIUS = 0.18
@@ -128,3 +129,43 @@ def write_animation(run: FleetOutcome, path: Path, frame_step: float = 0.33) -> 
         return dots
 
     FuncAnimation(fig, update, frames=frames, blit=False).save(path, writer=PillowWriter(fps=12))
+
+
+def plot_markers(markers: MarkerArray, path: Path,
+                 bounds: Optional[Sequence[float]] = None) -> None:
+    """
+    Write one ``/fleet/markers`` message as a top view, as RViz would draw it in frame ``odom``.
+
+    Line strips are lines, spheres dots, cylinders discs (their x scale is the diameter), arrows
+    arrows along their yaw, texts labels; each in its marker's colour. ``bounds`` (xmin, xmax,
+    ymin, ymax), the arena, is drawn as a rectangle and sets the view.
+    """
+    fig = Figure(figsize=(8, 5.4), layout='constrained')
+    ax = fig.add_subplot()
+    for m in markers.markers:
+        colour = m.color
+        if m.kind == 'line_strip' and m.points:
+            xy = np.array(m.points)
+            ax.plot(xy[:, 0], xy[:, 1], color=colour, lw=1.5)
+        elif m.kind == 'sphere':
+            ax.plot(m.x, m.y, 'o', color=colour, ms=4)
+        elif m.kind == 'cylinder':
+            ax.add_patch(Circle((m.x, m.y), m.scale[0] / 2.0, color=colour))
+        elif m.kind == 'arrow':
+            ax.arrow(m.x, m.y, m.scale[0] * np.cos(m.yaw), m.scale[0] * np.sin(m.yaw),
+                     color=colour, width=m.scale[1] / 2.0, length_includes_head=True)
+        elif m.kind == 'text':
+            ax.text(m.x, m.y, m.text, color=colour, fontsize=7, ha='center', va='bottom')
+    if bounds is not None:
+        xmin, xmax, ymin, ymax = bounds
+        ax.add_patch(Rectangle((xmin, ymin), xmax - xmin, ymax - ymin, fill=False, lw=2,
+                               ec='0.3'))
+        ax.set_xlim(xmin - 0.05, xmax + 0.05)
+        ax.set_ylim(ymin - 0.05, ymax + 0.05)
+    ax.set_aspect('equal')
+    ax.set_xlabel('x (m), frame odom')
+    ax.set_ylabel('y (m)')
+    ax.set_title(f'/fleet/markers at t = {markers.stamp:.2f} s: boundary of G, virtual points, '
+                 f'safety discs, current (black) and desired (red) headings, stages',
+                 fontsize=8)
+    fig.savefig(path, dpi=130)

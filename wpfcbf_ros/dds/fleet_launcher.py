@@ -32,7 +32,7 @@ import signal
 import subprocess
 import sys
 import time
-from typing import Callable, Dict, List, Mapping, Optional, Sequence, Tuple
+from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence, Tuple
 
 from wpfcbf_ros.dds.channels import reliable_qos
 from wpfcbf_ros.dds.observer import FleetObserver
@@ -41,6 +41,7 @@ from wpfcbf_ros.dds.participant import open_participant
 from wpfcbf_ros.dds.runtime import DdsNode
 from wpfcbf_ros.fleet.config import load_fleet_config
 from wpfcbf_ros.fleet.metrics import FleetOutcome
+from wpfcbf_ros.fleet.run import Tee
 
 __all__ = ['DdsFleetRun', 'FleetProcesses', 'LaunchError', 'ScheduledAction', 'run_fleet_dds']
 
@@ -180,13 +181,14 @@ def run_fleet_dds(params_file: Path, log_dir: Path, duration: float, *,
                   loopback: bool = False, hold: float = 1.0,
                   faults: Optional[Mapping[str, Sequence[str]]] = None,
                   schedule: Sequence[ScheduledAction] = (), startup_timeout: float = 60.0,
-                  progress: Optional[Callable[[float, int, int], None]] = None
-                  ) -> DdsFleetRun:
+                  progress: Optional[Callable[[float, int, int], None]] = None,
+                  listeners: Sequence[Any] = ()) -> DdsFleetRun:
     """
     Run the fleet of ``params_file`` as separate processes over DDS; return what was recorded.
 
     ``schedule`` runs actions on the processes at simulated times; a node an action stopped is
     not an error. ``progress(t, converged, robots)`` is called about once per simulated second.
+    ``listeners`` (a bag writer) hear what the observer hears, on simulated time (``/clock``).
 
     Raises
     ------
@@ -196,7 +198,9 @@ def run_fleet_dds(params_file: Path, log_dir: Path, duration: float, *,
     """
     config = load_fleet_config(params_file)
     observer = FleetObserver(config)
-    node = DdsNode(observer, open_participant(loopback), reader_qos=reliable_qos(depth=200))
+    node = DdsNode(Tee(observer, *listeners) if listeners else observer,
+                   open_participant(loopback), reader_qos=reliable_qos(depth=200),
+                   use_sim_time=bool(listeners))
     pending = sorted(schedule)
     acted: List[str] = []
     rtf = config.simulator['real_time_factor']

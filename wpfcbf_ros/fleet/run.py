@@ -17,7 +17,7 @@
 from collections import Counter
 from dataclasses import dataclass, field
 import time
-from typing import Any, Callable, Dict, List, Optional, Tuple
+from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -27,7 +27,7 @@ from wpfcbf_ros.nodes.logic import ControllerLogic, SimulatorLogic, SupervisorLo
 from wpfcbf_ros.nodes.messages import ControllerStatus, FleetEvents, Odometry, Velocity
 from wpfcbf_ros.nodes.topics import cmd_vel_topic, EVENTS_TOPIC, odom_topic, status_topic
 
-__all__ = ['FleetRun', 'Recorder', 'perturbed', 'run_fleet']
+__all__ = ['FleetRun', 'Recorder', 'Tee', 'perturbed', 'run_fleet']
 
 #: Columns of the trajectory records (and of trajectories.csv).
 COLUMNS = ('time', 'robot', 'x', 'y', 'phi', 'v', 'omega', 'upsilon', 'stage', 'qp_status',
@@ -94,6 +94,33 @@ class Recorder:
         return []
 
 
+class Tee:
+    """Listening node logics as one node: each message goes to each logic's handler, in order."""
+
+    def __init__(self, *logics: Any) -> None:
+        self.logics = logics
+
+    def subscriptions(self) -> Dict[str, Callable]:
+        """Return the union of the logics' topics."""
+        handlers: Dict[str, List[Callable]] = {}
+        for logic in self.logics:
+            for topic, handler in logic.subscriptions().items():
+                handlers.setdefault(topic, []).append(handler)
+        return {topic: self._each(hs) for topic, hs in handlers.items()}
+
+    @staticmethod
+    def _each(handlers: List[Callable]) -> Callable:
+        def callback(msg: Any, now: float) -> List:
+            for handler in handlers:
+                handler(msg, now)
+            return []
+        return callback
+
+    def timers(self) -> List:
+        """Return no timers (listeners only)."""
+        return []
+
+
 @dataclass
 class FleetRun:
     """Everything a fleet run produced."""
@@ -126,11 +153,12 @@ def perturbed(config: FleetConfig, seed: Optional[int], position: float = 0.01,
 
 def run_fleet(config: FleetConfig, duration: float, hold: float = 1.0,
               progress: Optional[Callable[[float, int, int], None]] = None,
-              progress_every: float = 1.0) -> FleetRun:
+              progress_every: float = 1.0, listeners: Sequence[Any] = ()) -> FleetRun:
     """
     Run the fleet on the in-process bus until all converged (plus ``hold`` s) or ``duration``.
 
     ``progress(t, converged, robots)`` is called every ``progress_every`` simulated seconds.
+    ``listeners`` are node logics that only listen (a bag writer), added after the recorder.
     """
     start = time.perf_counter()
     bus = InProcessBus()
@@ -138,7 +166,7 @@ def run_fleet(config: FleetConfig, duration: float, hold: float = 1.0,
     controllers = {name: ControllerLogic(p) for name, p in config.controllers.items()}
     supervisor = SupervisorLogic(config.supervisor)
     recorder = Recorder(config.robots)
-    for node in (simulator, *controllers.values(), supervisor, recorder):
+    for node in (simulator, *controllers.values(), supervisor, recorder, *listeners):
         bus.add(node)
     for topic, msg in simulator.odometry(0.0):
         bus.publish(topic, msg)

@@ -113,11 +113,11 @@ def robot_markers(index: int, robot: str, odom: Odometry, arm: float, safety_dis
     """
     Return one robot's markers; ``index`` makes their ids unique within each namespace.
 
-    ``arm`` is the distance ``l`` of the virtual point ahead of the centre (m).
-    The virtual point (sphere), its safety disc (cylinder of diameter ``safety_distance``: two
-    discs touch when the virtual points are at the safety distance), the current heading
-    (black arrow at the centre), the desired heading ``phi_term`` (red arrow, when known) and
-    the stage (text above the robot, coloured by stage).
+    The virtual point (sphere, ``arm`` = ``l`` m ahead of the centre), its safety disc
+    (cylinder of diameter ``safety_distance``: two discs touch when the virtual points are at
+    the safety distance), the desired heading ``phi_term`` when known (red arrow at the
+    centre), the current heading (black, shorter, drawn over it) and the stage (text above the
+    robot, coloured by stage).
     """
     rx = odom.x + arm * math.cos(odom.phi)
     ry = odom.y + arm * math.sin(odom.phi)
@@ -126,13 +126,15 @@ def robot_markers(index: int, robot: str, odom: Odometry, arm: float, safety_dis
                scale=(POINT_DIAMETER,) * 3, color=VIRTUAL_POINT_COLOUR),
         Marker('safety_disc', index, 'cylinder', rx, ry,
                scale=(safety_distance, safety_distance, DISC_HEIGHT), color=DISC_COLOUR),
-        Marker('heading', index, 'arrow', odom.x, odom.y, odom.phi,
-               scale=(0.8 * ARROW_LENGTH, ARROW_WIDTH, ARROW_WIDTH), color=HEADING_COLOUR),
     ]
     if phi_term is not None:
         out.append(Marker('desired_heading', index, 'arrow', odom.x, odom.y, phi_term,
                           scale=(ARROW_LENGTH, ARROW_WIDTH, ARROW_WIDTH),
                           color=DESIRED_COLOUR))
+    # drawn after the longer desired arrow, so that a top view shows both
+    out.append(Marker('heading', index, 'arrow', odom.x, odom.y, odom.phi,
+                      scale=(0.8 * ARROW_LENGTH, 0.6 * ARROW_WIDTH, 0.6 * ARROW_WIDTH),
+                      color=HEADING_COLOUR))
     out.append(Marker('stage', index, 'text', odom.x, odom.y + 0.12,
                       scale=(0.0, 0.0, TEXT_HEIGHT),
                       color=STAGE_COLOURS.get(stage, UNKNOWN_STAGE), text=f'{robot}: {stage}'))
