@@ -18,7 +18,7 @@ import argparse
 import sys
 from typing import List, Optional
 
-from wpfcbf_ros.cli import bench, campaign, case_study, fleet, node, robotarium
+from wpfcbf_ros.cli import bench, campaign, case_study, fleet, node, report, robotarium
 from wpfcbf_ros.cli.dds_support import MissingDependencyError
 from wpfcbf_ros.errors import BagError, ParameterError
 
@@ -32,6 +32,7 @@ SUBCOMMANDS = (
     ('node', node, 'run one node as its own process (over DDS)'),
     ('fleet', fleet, 'run a fleet, one process per node over DDS'),
     ('robotarium', robotarium, 'export a Robotarium submission folder, or run one in rps'),
+    ('report', report, 'metrics, trajectories and figures from a rosbag2 bag'),
 )
 
 

@@ -97,7 +97,7 @@ def plot_case_study(run: FleetOutcome, metrics: Dict[str, Any], path: Path) -> N
         ax_u.plot(s['time'], s['upsilon'], color=c, lw=1.2, label=name)
         error = np.abs(wrap_angle(s['phi'] - s['phi_term']))
         ax_h.semilogy(s['time'], np.maximum(error, 1e-6), color=c, lw=1.2)
-        if bounds[name]['converge_time'] is not None:
+        if bounds[name].get('converge_time') is not None:     # absent from some bags
             ax_u.axvline(bounds[name]['converge_time'], color=c, ls=':', lw=0.8)
     bound = max(r['heading_bound'] for r in metrics['robots'])
     ax_h.axhline(bound, color='k', ls='--', lw=1.0, label=f'bound {bound:.4f} rad')

@@ -343,4 +343,3 @@ def _known(topic: str, msgtype: str) -> bool:
         return msgtype in (topic_type(topic), topic_type(topic, True))
     except BagError:
         return False
-

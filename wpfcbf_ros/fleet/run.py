@@ -117,7 +117,7 @@ class Tee:
         return callback
 
     def timers(self) -> List:
-        """Return no timers (listeners only)."""
+        """Return no timers: it only listens."""
         return []
 
 
