@@ -196,3 +196,22 @@ def test_rclpy_deserialises_every_message_of_the_bag_to_the_same_content(case_st
     assert seen == {'nav_msgs/msg/Odometry', 'geometry_msgs/msg/Twist',
                     'diagnostic_msgs/msg/DiagnosticStatus', 'rcl_interfaces/msg/ParameterEvent',
                     'rosgraph_msgs/msg/Clock', 'visualization_msgs/msg/MarkerArray'}
+
+
+def test_a_fleet_over_dds_records_a_bag_with_its_own_metrics(tmp_path):
+    require('cyclonedds')
+    out = tmp_path / 'fleet'
+    assert main(['fleet', '--transport', 'dds', '--loopback', '--out', str(out), '--bag',
+                 str(tmp_path / 'bag'), '--no-plot']) == 0, \
+        (out / 'logs' / 'unicycle_sim.log').read_text()
+    assert main(['report', '--bag', str(tmp_path / 'bag'), '--out', str(tmp_path / 'report'),
+                 '--no-plot']) == 0
+    run = json.loads((out / 'metrics.json').read_text())
+    report = json.loads((tmp_path / 'report' / 'metrics.json').read_text())
+    del run['fleet']['wall_time']
+    report.pop('missing')
+    assert _close(report, run)
+    with rosbag2.Reader(tmp_path / 'bag') as reader:
+        counts = {c.topic: c.msgcount for c in reader.connections}
+    assert all(counts[t] > 0 for t in ('/clock', '/fleet/markers', '/fleet/status',
+                                       '/robot_6/odom', '/robot_6/cmd_vel'))

@@ -17,7 +17,7 @@
 import argparse
 from pathlib import Path
 import sys
-from typing import Any, Callable, Optional
+from typing import Any
 
 from wpfcbf_ros.cli.dds_support import import_bag
 from wpfcbf_ros.fleet.config import FleetConfig, load_fleet_config
@@ -43,13 +43,12 @@ def add_run_arguments(parser: argparse.ArgumentParser, out: str, out_note: str =
                              '(MCAP) in DIR, a new folder')
 
 
-def open_bag(args: argparse.Namespace, config: FleetConfig,
-             clock: Optional[Callable[[], float]] = None) -> Any:
+def open_bag(args: argparse.Namespace, config: FleetConfig) -> Any:
     """Return a bag writer on ``args.bag`` for the fleet of ``config``, or None without --bag."""
     if args.bag is None:
         return None
     stamped = any(p['cmd_vel_stamped'] for p in config.controllers.values())
-    return import_bag().BagWriter(args.bag, config.robots, stamped, clock)
+    return import_bag().BagWriter(args.bag, config.robots, stamped)
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

@@ -188,7 +188,8 @@ def run_fleet_dds(params_file: Path, log_dir: Path, duration: float, *,
 
     ``schedule`` runs actions on the processes at simulated times; a node an action stopped is
     not an error. ``progress(t, converged, robots)`` is called about once per simulated second.
-    ``listeners`` (a bag writer) hear what the observer hears, on simulated time (``/clock``).
+    ``listeners`` (a bag writer) hear what the observer hears, when it hears it, on the
+    observer's simulated time (that of the latest odometry).
 
     Raises
     ------
@@ -198,9 +199,8 @@ def run_fleet_dds(params_file: Path, log_dir: Path, duration: float, *,
     """
     config = load_fleet_config(params_file)
     observer = FleetObserver(config)
-    node = DdsNode(Tee(observer, *listeners) if listeners else observer,
-                   open_participant(loopback), reader_qos=reliable_qos(depth=200),
-                   use_sim_time=bool(listeners))
+    logic = Tee(observer, *listeners, clock=lambda: observer.sim_time) if listeners else observer
+    node = DdsNode(logic, open_participant(loopback), reader_qos=reliable_qos(depth=200))
     pending = sorted(schedule)
     acted: List[str] = []
     rtf = config.simulator['real_time_factor']

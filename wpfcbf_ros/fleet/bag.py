@@ -23,7 +23,7 @@ them back as the node logic's messages, in the bag's order. ``pip install '.[bag
 
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Callable, Dict, Iterator, List, Optional, Sequence, Tuple
+from typing import Any, Callable, Dict, Iterator, List, Sequence, Tuple
 
 import numpy as np
 from rosbags.interfaces import (Qos, QosDurability, QosHistory, QosLiveliness, QosReliability,
@@ -239,8 +239,8 @@ class BagWriter:
         The fleet's robots: one connection per topic of :func:`bag_topics`.
     cmd_vel_stamped
         ``cmd_vel`` is geometry_msgs/TwistStamped.
-    clock
-        The publication time of a message (s); by default the ``now`` of the transport.
+
+    A message is written at the ``now`` its transport gives it with (s).
 
     Raises
     ------
@@ -249,13 +249,11 @@ class BagWriter:
 
     """
 
-    def __init__(self, path: Path, robots: Sequence[str], cmd_vel_stamped: bool = False,
-                 clock: Optional[Callable[[], float]] = None) -> None:
+    def __init__(self, path: Path, robots: Sequence[str], cmd_vel_stamped: bool = False) -> None:
         self.path = Path(path)
         if self.path.exists():
             raise BagError(f'{self.path}: exists already; a bag is written to a new folder')
         self.cmd_vel_stamped = cmd_vel_stamped
-        self._clock = clock
         self._writer = Writer(self.path, version=Writer.VERSION_LATEST,
                               storage_plugin=StoragePlugin.MCAP)
         self._writer.open()
@@ -277,7 +275,7 @@ class BagWriter:
 
     def _callback(self, topic: str) -> Callable:
         def callback(message: Any, now: float) -> List:
-            self.write(topic, message, now if self._clock is None else self._clock())
+            self.write(topic, message, now)
             return []
         return callback
 

@@ -23,7 +23,7 @@ topic, under ``missing``. Times are the bag's: when each message was published (
 
 import math
 from pathlib import Path
-from typing import Any, Dict, List, Optional, Tuple
+from typing import Any, Dict, List, Optional, Set, Tuple
 
 import numpy as np
 
@@ -45,8 +45,9 @@ class BagReplay(Recorder):
     A :class:`Recorder` fed from a bag, with stage histories, final poses and closest approach.
 
     Stages come from the supervisor's switches (``/<robot>/controller/parameter_requests``),
-    else from the stage each controller reports (``fcbf_status``). Without statuses, a
-    trajectory row is recorded per odometry message, with the latest command.
+    else from the stage each controller reports (``fcbf_status``). A controller's ``stopped``
+    statuses before its first command are skipped, as a run's own metrics skip them. Without
+    statuses, a trajectory row is recorded per odometry message, with the latest command.
     """
 
     def __init__(self, config: FleetConfig, topics: Dict[str, str]) -> None:
@@ -63,6 +64,8 @@ class BagReplay(Recorder):
         #: The last /fleet/markers of the bag, if it has any.
         self.markers: Optional[MarkerArray] = None
         self.min_pair_distance = math.inf
+        #: Robots whose controller has computed a first command (earlier statuses are skipped).
+        self.started: Set[str] = set()
         self._poses: Dict[str, Tuple[float, float, float]] = {}
         self._step = -math.inf
         self._offset = config.simulator['collision.offset']
@@ -83,6 +86,10 @@ class BagReplay(Recorder):
         elif topic == cmd_vel_topic(robot):
             self.commands[robot] = msg
         elif topic == status_topic(robot):
+            if robot not in self.started:
+                if msg.qp_status == 'stopped':      # not started yet: waiting for odometry
+                    return
+                self.started.add(robot)
             self.status_callback(msg, item.stamp)
             if robot not in self.with_switches:
                 self._stage(robot, msg.stage, item.stamp)

@@ -95,10 +95,16 @@ class Recorder:
 
 
 class Tee:
-    """Listening node logics as one node: each message goes to each logic's handler, in order."""
+    """
+    Listening node logics as one node: each message goes to each logic's handler, in order.
 
-    def __init__(self, *logics: Any) -> None:
+    With ``clock``, the handlers are given ``clock()`` as the time of each message, instead of
+    the transport's ``now``.
+    """
+
+    def __init__(self, *logics: Any, clock: Optional[Callable[[], float]] = None) -> None:
         self.logics = logics
+        self.clock = clock
 
     def subscriptions(self) -> Dict[str, Callable]:
         """Return the union of the logics' topics."""
@@ -108,11 +114,10 @@ class Tee:
                 handlers.setdefault(topic, []).append(handler)
         return {topic: self._each(hs) for topic, hs in handlers.items()}
 
-    @staticmethod
-    def _each(handlers: List[Callable]) -> Callable:
+    def _each(self, handlers: List[Callable]) -> Callable:
         def callback(msg: Any, now: float) -> List:
             for handler in handlers:
-                handler(msg, now)
+                handler(msg, now if self.clock is None else self.clock())
             return []
         return callback
 
