@@ -125,11 +125,17 @@ def test_a_bag_of_odometry_and_commands_names_what_it_cannot_give(case_study, tm
     assert report['fleet']['min_pair_distance'] == pytest.approx(
         run['fleet']['min_pair_distance'], abs=1e-9)
     for got, ran in zip(report['robots'], run['robots'], strict=True):
-        assert set(got) == {'name', 'heading_bound', 'final_pose'}
+        assert set(got) == {'name', 'heading_bound', 'final_pose', 'heading_error'}
         assert got['final_pose'] == pytest.approx(ran['final_pose'], abs=1e-9)
+        # phi_term evaluated from the odometry, as the controller does (mode gradient)
+        assert got['heading_error'] == pytest.approx(ran['heading_error'], abs=1e-9)
     assert (tmp_path / 'report' / 'case_study.png').stat().st_size > 0
-    _, first, *_ = (tmp_path / 'report' / 'trajectories.csv').read_text().splitlines()
-    assert first.startswith('0,robot_1,0.78,-0.56,')
+    rows = (tmp_path / 'report' / 'trajectories.csv').read_text().splitlines()
+    assert rows[1].startswith('0,robot_1,0.78,-0.56,')
+    # at t = 0, Upsilon and phi_term at each pose, as the controllers computed them
+    ran = (case_study / 'run' / 'trajectories.csv').read_text().splitlines()
+    columns = [(r.split(',')[1], r.split(',')[7], r.split(',')[10]) for r in rows[1:7]]
+    assert columns == [(r.split(',')[1], r.split(',')[7], r.split(',')[10]) for r in ran[1:7]]
 
 
 def test_bad_bags_are_named(case_study, tmp_path, capsys):

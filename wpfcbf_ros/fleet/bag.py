@@ -30,6 +30,7 @@ from rosbags.interfaces import (Qos, QosDurability, QosHistory, QosLiveliness, Q
                                 QosTime)
 from rosbags.rosbag2 import Reader, StoragePlugin, Writer
 from rosbags.typesys import get_typestore, Stores
+from rosbags.typesys.base import Nodetype
 
 from wpfcbf_ros.errors import BagError
 from wpfcbf_ros.fleet.launch_plan import controller_fqn
@@ -114,18 +115,19 @@ def _default(name: str) -> Any:
     _, fields = STORE.fielddefs[name]
     values = {}
     for field, (node, spec) in fields:
-        if node == 2:                                   # a message
+        if node == Nodetype.NAME:                       # a message
             values[field] = _default(spec)
-        elif node == 1:                                 # a base type
+        elif node == Nodetype.BASE:
             values[field] = '' if spec[0] == 'string' else False if spec[0] == 'bool' else 0
-        else:                                           # array (3) or sequence (4)
+        else:                                           # an array or a sequence
             (inner_node, inner), length = spec
-            if inner_node == 2:
-                values[field] = [_default(inner) for _ in range(length if node == 3 else 0)]
+            size = length if node == Nodetype.ARRAY else 0
+            if inner_node == Nodetype.NAME:
+                values[field] = [_default(inner) for _ in range(size)]
             elif inner[0] == 'string':
-                values[field] = [''] * (length if node == 3 else 0)
+                values[field] = [''] * size
             else:
-                values[field] = np.zeros(length if node == 3 else 0, dtype=_NUMPY[inner[0]])
+                values[field] = np.zeros(size, dtype=_NUMPY[inner[0]])
     return STORE.types[name](**values)
 
 

@@ -27,6 +27,8 @@ from typing import Any, Dict, List, Optional, Set, Tuple
 
 import numpy as np
 
+from wpfcbf_ros.control.controller import barrier_from_parameters
+from wpfcbf_ros.core.barrier import virtual_point, WeightedPolarBarrier
 from wpfcbf_ros.errors import BagError
 from wpfcbf_ros.fleet.bag import BagMessage, read_bag
 from wpfcbf_ros.fleet.config import FleetConfig
@@ -47,7 +49,9 @@ class BagReplay(Recorder):
     Stages come from the supervisor's switches (``/<robot>/controller/parameter_requests``),
     else from the stage each controller reports (``fcbf_status``). A controller's ``stopped``
     statuses before its first command are skipped, as a run's own metrics skip them. Without
-    statuses, a trajectory row is recorded per odometry message, with the latest command.
+    statuses, a trajectory row is recorded per odometry message, with the latest command, and
+    Upsilon and ``phi_term`` are evaluated at its pose with the robot's parameters (as its
+    controller would, SPEC §1), so that the heading error and the figure need odometry only.
     """
 
     def __init__(self, config: FleetConfig, topics: Dict[str, str]) -> None:
@@ -69,6 +73,9 @@ class BagReplay(Recorder):
         self._poses: Dict[str, Tuple[float, float, float]] = {}
         self._step = -math.inf
         self._offset = config.simulator['collision.offset']
+        self._barriers: Dict[str, WeightedPolarBarrier] = {}
+        #: The heading target of robots without statuses, evaluated at their last pose.
+        self.phi_terms: Dict[str, float] = {}
 
     def feed(self, item: BagMessage) -> None:
         """Take one message of the bag."""
@@ -96,6 +103,7 @@ class BagReplay(Recorder):
         elif topic == parameter_topic(robot):
             values = dict(msg.values)
             self.params[robot].update(values)
+            self._barriers.pop(robot, None)
             if 'stage' in values:
                 self._stage(robot, values['stage'], item.stamp)
 
@@ -112,8 +120,22 @@ class BagReplay(Recorder):
         if robot not in self.with_status:
             cmd = self.commands.get(robot)
             v, omega = (cmd.v, cmd.omega) if cmd else (math.nan, math.nan)
-            self.rows.append((msg.stamp, robot, msg.x, msg.y, msg.phi, v, omega, math.nan, '',
-                              '', math.nan))
+            upsilon, phi_term = self._barrier_at(robot, msg)
+            self.rows.append((msg.stamp, robot, msg.x, msg.y, msg.phi, v, omega, upsilon, '',
+                              '', phi_term))
+
+    def _barrier_at(self, robot: str, msg: Odometry) -> Tuple[float, float]:
+        params = self.params[robot]
+        if robot not in self._barriers:
+            self._barriers[robot] = barrier_from_parameters(params)
+        rx, ry = virtual_point(msg.x, msg.y, msg.phi, params['nid.l'])
+        target = params['heading.phi_term'] if params['heading.mode'] == 'fixed' else None
+        state = self._barriers[robot].point(float(rx), float(ry), msg.phi, params['nid.l'],
+                                            target)
+        if not state.defined:
+            return math.nan, math.nan
+        self.phi_terms[robot] = state.phi_term
+        return state.value, state.phi_term
 
     def _judge(self) -> None:
         if len(self._poses) < 2 or len(self._poses) < len(self.robots):
@@ -132,7 +154,7 @@ class BagReplay(Recorder):
             status = self.statuses.get(name)
             robots.append(RobotOutcome(name, tuple(self.history[name]), dict(self.params[name]),
                                        (odom.x, odom.y, odom.phi),
-                                       status.phi_term if status else None))
+                                       status.phi_term if status else self.phi_terms.get(name)))
         return FleetOutcome(self.config, tuple(robots), self, self.min_pair_distance,
                             self.sim_time, math.nan)
 
@@ -142,7 +164,6 @@ class BagReplay(Recorder):
         no_status = [status_topic(r) for r in self.robots if r not in self.with_status]
         if no_status:
             out['fleet.qp_status_counts'] = no_status[0]
-            out['robots.heading_error'] = no_status[0]
         no_stage = [r for r in self.robots
                     if r not in self.with_switches and r not in self.with_status]
         if no_stage:
