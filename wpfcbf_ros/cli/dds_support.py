@@ -12,13 +12,13 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""Import the Cyclone DDS transport for a subcommand, with a clear message when it is missing."""
+"""Import an optional part (DDS, bags) for a subcommand; say how to install it if missing."""
 
 from types import ModuleType
 
 from wpfcbf_ros.optional import import_optional
 
-__all__ = ['import_dds']
+__all__ = ['import_bag', 'import_dds']
 
 
 def import_dds(module: str) -> ModuleType:
@@ -35,3 +35,18 @@ def import_dds(module: str) -> ModuleType:
         f'wpfcbf_ros.dds.{module}', ('cyclonedds',),
         "the DDS transport needs cyclonedds: python3 -m pip install 'wpfcbf_ros[dds]' "
         '(or pip install cyclonedds)')
+
+
+def import_bag() -> ModuleType:
+    """
+    Return ``wpfcbf_ros.runs.bag``.
+
+    Raises
+    ------
+    MissingDependencyError
+        ``rosbags`` is not installed; the message says how to install it.
+
+    """
+    return import_optional('wpfcbf_ros.runs.bag', ('rosbags',),
+                           "bags need rosbags: python3 -m pip install 'wpfcbf_ros[bag]' "
+                           '(or pip install rosbags)')

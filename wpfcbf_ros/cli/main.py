@@ -18,9 +18,9 @@ import argparse
 import sys
 from typing import List, Optional
 
-from wpfcbf_ros.cli import bench, campaign, case_study, fleet, node, robotarium
+from wpfcbf_ros.cli import bench, campaign, case_study, fleet, node, report, robotarium
+from wpfcbf_ros.errors import BagError, ParameterError
 from wpfcbf_ros.optional import MissingDependencyError
-from wpfcbf_ros.errors import ParameterError
 
 __all__ = ['main']
 
@@ -32,6 +32,7 @@ SUBCOMMANDS = (
     ('node', node, 'run one node as its own process (over DDS)'),
     ('fleet', fleet, 'run a fleet, one process per node over DDS'),
     ('robotarium', robotarium, 'export a Robotarium submission folder, or run one in rps'),
+    ('report', report, 'metrics, trajectories and figures from a rosbag2 bag'),
 )
 
 
@@ -48,11 +49,11 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Optional[List[str]] = None) -> int:
-    """Run ``wpfcbf``; a bad parameter stops with a message naming it (exit code 2)."""
+    """Run ``wpfcbf``; a bad parameter or bag stops with a message naming it (exit code 2)."""
     args = build_parser().parse_args(argv)
     try:
         return args.run(args)
-    except (ParameterError, MissingDependencyError) as exc:
+    except (ParameterError, MissingDependencyError, BagError) as exc:
         print(f'wpfcbf: error: {exc}', file=sys.stderr)
         return 2
 

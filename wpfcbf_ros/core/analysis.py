@@ -30,6 +30,7 @@ __all__ = [
     'Capacity',
     'DomainSampling',
     'SingularTest',
+    'boundary_at',
     'boundary_of_g',
     'capacity_warning',
     'fleet_capacity',
@@ -213,25 +214,32 @@ class Capacity(NamedTuple):
     reliable_size: int
 
 
-def boundary_of_g(barrier: WeightedPolarBarrier, points: int = 4096) -> np.ndarray:
+def boundary_at(barrier: WeightedPolarBarrier, t: ArrayLike) -> np.ndarray:
     """
-    Return ``points`` points (points, 2) on the boundary of G's position part, in order.
+    Return the points (n, 2) of parameter ``t`` (rad) on the boundary of G's position part.
 
-    The boundary is the p-circle ``|a|^p + |b|^p = |kappa|^p`` of Definition 2 mapped back:
-    ``R_G = 1 + sigma2 a``, ``theta_G = theta_0 + sigma1 b``, ``r_x = R_G cos(theta_G) / |kappa|``,
-    ``r_y = (sign(kappa) R_G sin(theta_G) - 1) / kappa``. It is a closed curve (the last point is
-    the first).
+    The boundary is the p-circle ``|a|^p + |b|^p = |kappa|^p`` of Definition 2,
+    ``a = |kappa| sgn(cos t) |cos t|^(2/p)``, ``b = |kappa| sgn(sin t) |sin t|^(2/p)``, mapped
+    back: ``R_G = 1 + sigma2 a``, ``theta_G = theta_0 + sigma1 b``,
+    ``r_x = R_G cos(theta_G) / |kappa|``, ``r_y = (sign(kappa) R_G sin(theta_G) - 1) / kappa``.
+    A point whose ``sigma1 b`` leaves ``(-pi, pi)`` (a G wrapped round the polar centre) is NaN.
     """
-    k, p = barrier.abs_kappa, barrier.p
-    t = np.linspace(0.0, 2.0 * math.pi, points)
-    c, s = np.cos(t), np.sin(t)
-    norm = (np.abs(c) ** p + np.abs(s) ** p) ** (1.0 / p)
-    a, b = k * c / norm, k * s / norm
+    t = np.asarray(t, dtype=float)
+    k = barrier.abs_kappa
+    e = 2.0 / barrier.p
+    a = k * np.sign(np.cos(t)) * np.abs(np.cos(t)) ** e
+    b = k * np.sign(np.sin(t)) * np.abs(np.sin(t)) ** e
     radius = 1.0 + barrier.sigma2 * a
     theta = barrier.theta0 + barrier.sigma1 * b
     x = radius * np.cos(theta) / k
     y = (math.copysign(1.0, barrier.kappa) * radius * np.sin(theta) - 1.0) / barrier.kappa
-    return np.stack((x, y), axis=-1)
+    keep = np.abs(barrier.sigma1 * b) < math.pi
+    return np.stack((np.where(keep, x, np.nan), np.where(keep, y, np.nan)), axis=-1)
+
+
+def boundary_of_g(barrier: WeightedPolarBarrier, points: int = 4096) -> np.ndarray:
+    """Return ``points`` points (points, 2) round the boundary of G, closed (see boundary_at)."""
+    return boundary_at(barrier, np.linspace(0.0, 2.0 * math.pi, points))
 
 
 def _lattice_count(barrier: WeightedPolarBarrier, spacing: float, outline: np.ndarray) -> int:
@@ -297,7 +305,8 @@ def _capacity(kappa: float, sigma1: float, sigma2: float, p: int, distance: floa
     ball = 4.0 * math.gamma(1.0 + 1.0 / p) ** 2 / math.gamma(1.0 + 2.0 / p) * k * k
     area = barrier.sigma1 * barrier.sigma2 * ball / (k * k)
     outline = boundary_of_g(barrier)
-    length = float(np.sum(np.hypot(*np.diff(outline, axis=0).T)))
+    length = float(np.nansum(np.hypot(*np.diff(outline, axis=0).T)))
+    outline = outline[np.isfinite(outline).all(axis=1)]
     boundary = int(length // safety_distance)
     return Capacity(area, length, _lattice_count(barrier, safety_distance, outline), boundary,
                     max(1, int(RELIABLE_FRACTION * boundary)))

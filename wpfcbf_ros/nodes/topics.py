@@ -18,6 +18,7 @@ __all__ = [
     'CLOCK_TOPIC',
     'EVENTS_TOPIC',
     'FLEET_STATUS_TOPIC',
+    'MARKERS_TOPIC',
     'cmd_vel_topic',
     'controller_fqn',
     'odom_topic',
@@ -31,6 +32,8 @@ CLOCK_TOPIC = '/clock'
 EVENTS_TOPIC = '/fleet/events'
 #: The supervisor's stages of every robot.
 FLEET_STATUS_TOPIC = '/fleet/status'
+#: The supervisor's markers of G and the robots (visualization_msgs/MarkerArray, frame odom).
+MARKERS_TOPIC = '/fleet/markers'
 
 
 def controller_fqn(robot: str) -> str:

@@ -242,9 +242,11 @@ SUPERVISOR = _table(
               'controllers); in process and over DDS always the topic',
               choices=('service', 'topic'), read_only=True),
     ParamSpec('shutdown_on_converged', 'bool', False, 'exit once every robot has converged'),
-    ParamSpec('safety.distance', 'double', 0.2, 'the controllers\' safety distance, for the '
-              'warning when the fleet exceeds what G holds (m)', minimum=0.0,
-              exclusive_minimum=True),
+    ParamSpec('markers_hz', 'double', 2.0, 'rate of the markers on /fleet/markers (Hz); 0 '
+              'publishes none', minimum=0.0, read_only=True),
+    ParamSpec('safety.distance', 'double', 0.2, 'the controllers\' safety distance: the '
+              'diameter of the safety discs on /fleet/markers, and the spacing in the warning '
+              'when the fleet exceeds what G holds (m)', minimum=0.0, exclusive_minimum=True),
     USE_SIM_TIME,
     *BARRIER.values(),
 )
