@@ -212,11 +212,11 @@ def test_the_odometry_trigger_commands_on_fresh_odometry_at_most_at_rate_hz():
                            'odom_timeout': 0.5})
     timer = ControllerLogic({'robot_name': 'r'})
     assert dict(ctl.timer_callback(0.0))[cmd_vel_topic('r')].v == 0.0       # no odometry yet
-    first = dict(ctl.odom_callback(Odometry(0.0, 0.6, 0.5, 0.0), 1.0))
-    timer.odom_callback(Odometry(0.0, 0.6, 0.5, 0.0), 1.0)
+    first = dict(ctl.odom_callback(Odometry(1.0, 0.6, 0.5, 0.0), 1.0))
+    timer.odom_callback(Odometry(1.0, 0.6, 0.5, 0.0), 1.0)
     assert first[cmd_vel_topic('r')] == dict(timer.timer_callback(1.0))[cmd_vel_topic('r')]
-    assert ctl.odom_callback(Odometry(0.0, 0.6, 0.5, 0.0), 1.01) == []      # sooner than 0.9/30
-    assert ctl.odom_callback(Odometry(0.0, 0.6, 0.5, 0.0), 1.033) != []     # the next dt
+    assert ctl.odom_callback(Odometry(1.01, 0.6, 0.5, 0.0), 1.01) == []     # sooner than 0.9/30
+    assert ctl.odom_callback(Odometry(1.033, 0.6, 0.5, 0.0), 1.033) != []   # the next dt
     assert ctl.timer_callback(1.04) == []                  # fresh odometry: the timer waits
     out = dict(ctl.timer_callback(1.6))                    # stale: the watchdog stops it
     status = out[status_topic('r')]
