@@ -38,3 +38,19 @@ def ros_domain(monkeypatch) -> int:
     domain = 1 + next(_domains) % 100
     monkeypatch.setenv('ROS_DOMAIN_ID', str(domain))
     return domain
+
+
+@pytest.fixture
+def executor():
+    """Return an rclpy executor in the test's domain; its nodes are destroyed afterwards."""
+    import rclpy  # noqa: PLC0415 (only the rclpy tests, which need it, use this fixture)
+    from rclpy.executors import SingleThreadedExecutor  # noqa: PLC0415
+
+    rclpy.init()
+    ex = SingleThreadedExecutor()
+    yield ex
+    for node in list(ex.get_nodes()):
+        ex.remove_node(node)
+        node.destroy_node()
+    ex.shutdown()
+    rclpy.try_shutdown()

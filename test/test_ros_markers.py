@@ -25,7 +25,6 @@ from ros_support import require_rclpy
 rclpy = require_rclpy()
 
 from nav_msgs.msg import Odometry  # noqa: E402
-from rclpy.executors import SingleThreadedExecutor  # noqa: E402
 from rclpy.parameter import Parameter  # noqa: E402
 from visualization_msgs.msg import Marker, MarkerArray  # noqa: E402
 
@@ -35,18 +34,6 @@ from wpfcbf_ros.ros.unicycle_sim_node import UnicycleSimNode  # noqa: E402
 
 ROBOTS = ['robot_1', 'robot_2']
 POSES = [0.78, -0.56, -1.54, 0.83, 0.35, -0.35]
-
-
-@pytest.fixture
-def executor():
-    rclpy.init()
-    ex = SingleThreadedExecutor()
-    yield ex
-    for node in list(ex.get_nodes()):
-        ex.remove_node(node)
-        node.destroy_node()
-    ex.shutdown()
-    rclpy.try_shutdown()
 
 
 def yaw(q):

@@ -28,7 +28,6 @@ from diagnostic_msgs.msg import DiagnosticStatus  # noqa: E402
 from geometry_msgs.msg import Twist  # noqa: E402
 from nav_msgs.msg import Odometry  # noqa: E402
 from rcl_interfaces.msg import ParameterEvent  # noqa: E402
-from rclpy.executors import SingleThreadedExecutor  # noqa: E402
 from rclpy.parameter import Parameter  # noqa: E402
 from rclpy.parameter_client import AsyncParameterClient  # noqa: E402
 from rosgraph_msgs.msg import Clock  # noqa: E402
@@ -40,18 +39,6 @@ from wpfcbf_ros.ros.conversions import diagnostic  # noqa: E402
 from wpfcbf_ros.ros.controller_node import ControllerNode  # noqa: E402
 from wpfcbf_ros.ros.supervisor_node import SupervisorNode  # noqa: E402
 from wpfcbf_ros.ros.unicycle_sim_node import UnicycleSimNode  # noqa: E402
-
-
-@pytest.fixture
-def executor():
-    rclpy.init()
-    ex = SingleThreadedExecutor()
-    yield ex
-    for node in list(ex.get_nodes()):
-        ex.remove_node(node)
-        node.destroy_node()
-    ex.shutdown()
-    rclpy.try_shutdown()
 
 
 def spin_until(executor, predicate, timeout=10.0):
