@@ -21,14 +21,7 @@ import pytest
 from wpfcbf_ros.control.exact2d import (min_norm_2d, min_norm_2d_batch, min_penalised_2d,
                                         min_penalised_2d_batch, min_tracking_soft_2d_batch)
 
-quadprog = pytest.importorskip('quadprog', reason='quadprog is the independent QP oracle')
-
-
-def reference(hess, lin, g, h):
-    try:
-        return quadprog.solve_qp(hess, -lin, g.T, h, 0)[0]
-    except ValueError:
-        return None
+from qp_oracle import reference
 
 
 def check_against(u, ref, g, h, atol):

@@ -27,14 +27,7 @@ from wpfcbf_ros.control.exact_nd import min_norm_nd
 from wpfcbf_ros.control.exact_qp import safety_relaxed
 from wpfcbf_ros.control.ladder import FCBF_WEIGHT, SAFETY_WEIGHT, STATUSES
 
-quadprog = pytest.importorskip('quadprog', reason='quadprog is the independent QP oracle')
-
-
-def reference(hess, lin, g, h):
-    try:
-        return quadprog.solve_qp(hess, -lin, g.T, h, 0)[0]
-    except ValueError:
-        return None
+from qp_oracle import reference
 
 
 @settings(max_examples=300, deadline=None)
