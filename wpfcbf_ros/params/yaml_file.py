@@ -131,12 +131,13 @@ def _matching(blocks: ParameterFile, fqn: str) -> List[Tuple[str, Dict[str, Any]
 
 
 def node_overrides(blocks: ParameterFile, fqn: str, schema: Mapping[str, ParamSpec],
-                   source: str = 'parameter file') -> Dict[str, Any]:
+                   source: str = 'parameter file',
+                   package: Sequence[Mapping[str, ParamSpec]] = ()) -> Dict[str, Any]:
     """
     Return the values that ``blocks`` give the node ``fqn`` (e.g. ``/robot_1/controller``).
 
-    Keys that the node does not declare are left out (see :func:`check_node_keys` for which of
-    them are errors).
+    Keys that the node does not declare are left out, or are errors as :func:`check_node_keys`
+    says (with ``package``, the tables of every node of the package).
 
     Raises
     ------
@@ -145,7 +146,7 @@ def node_overrides(blocks: ParameterFile, fqn: str, schema: Mapping[str, ParamSp
         the message names the parameter and the block.
 
     """
-    check_node_keys(blocks, fqn, schema, (), source)
+    check_node_keys(blocks, fqn, schema, package, source)
     out: Dict[str, Any] = {}
     for key, values in _matching(blocks, fqn):
         for name, value in values.items():

@@ -29,7 +29,7 @@ from wpfcbf_ros.errors import ParameterError
 from wpfcbf_ros.nodes.logic import SetResult
 from wpfcbf_ros.params.ros_arguments import parameter_sources
 from wpfcbf_ros.params.schema import NODE_SCHEMAS, ParamSpec
-from wpfcbf_ros.params.yaml_file import check_node_keys, merge_sources, node_overrides
+from wpfcbf_ros.params.yaml_file import merge_sources, node_overrides
 from wpfcbf_ros.ros import stop
 from wpfcbf_ros.ros.parameters import declare_from_schema
 
@@ -62,9 +62,8 @@ def check_ros_arguments(fqn: str, schema: Mapping[str, ParamSpec],
     sources = parameter_sources(ros_args)
     if not sources:
         return
-    blocks = merge_sources(sources)
-    check_node_keys(blocks, fqn, schema, tuple(NODE_SCHEMAS.values()), 'the parameter files')
-    node_overrides(blocks, fqn, schema, 'the parameter files')
+    node_overrides(merge_sources(sources), fqn, schema, 'the parameter files',
+                   tuple(NODE_SCHEMAS.values()))
 
 
 def build_logic(node: Node, schema: Mapping[str, ParamSpec], factory: Callable[[dict], Any],
