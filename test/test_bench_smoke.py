@@ -19,13 +19,15 @@ import json
 import pytest
 
 from wpfcbf_ros.benchmarks.suite import format_table, rclpy_available, run_suite
+from wpfcbf_ros.benchmarks.timing import odometry_to_command
 
 pytest.importorskip('cvxopt', reason='cvxopt runs the centralised baseline (bench extra)')
 
 
 def test_benchmark_suite_runs_and_writes_bench_json(tmp_path):
     result = run_suite(quick=True, out=tmp_path, per_robot_calls=5, fleet_sizes=(6, 30),
-                       baseline_sizes=(6,), node_runs=(('odometry', 6),), node_seconds=2.0)
+                       baseline_sizes=(6,), node_runs=(('odometry', 'events', 6),),
+                       node_seconds=2.0, campaign_size=(2, 3.0))
     written = json.loads((tmp_path / 'bench.json').read_text())
     assert written == json.loads(json.dumps(result))
     assert {'machine', 'per_robot', 'fleet', 'baselines', 'goals', 'memory'} <= set(written)
@@ -38,10 +40,24 @@ def test_benchmark_suite_runs_and_writes_bench_json(tmp_path):
     assert written['baselines']['centralised_cvxopt'][0]['robots'] == 6
     assert 'centralised_over_fleet_at_6' in written['goals']
     assert 'fleet step' not in format_table(result) and 'goals' in format_table(result)
+    jobs, sweep = written['campaigns']['jobs'], written['campaigns']['sweep']
+    assert jobs['identical'] and jobs['layouts'] == 2 and jobs['speedup'] > 0
+    assert [r['value'] for r in sweep['rows']] == [0.5, 1.0, 2.0]
+    assert all(0.0 <= r['arrival_rate'] <= 1.0 and r['collisions'] == 0 for r in sweep['rows'])
+    assert 'swept campaign' in format_table(result)
     if rclpy_available():                     # the real nodes, where ROS 2 is installed
         node = written['nodes'][0]
-        assert (node['trigger'], node['robots']) == ('odometry', 6) and node['commands'] > 0
+        assert (node['trigger'], node['executor'], node['robots']) == ('odometry', 'events', 6)
+        assert node['samples'] > 0
         assert node['controller_peak_rss_mib'] > 0 and node['control_rate_hz'] > 0
         assert 'rclpy nodes' in format_table(result)
     else:
         assert written['nodes'] == {'skipped': 'rclpy is not installed'}
+
+
+def test_odometry_to_command_pairs_each_odometry_with_the_next_command_published():
+    # Commands (published, received) at 10/12, 40/41, 70/75; odometry published at 5, 10, 41, 80.
+    commands = [(40, 41), (10, 12), (70, 75)]
+    latencies = odometry_to_command([41, 5, 10, 80], commands)
+    assert latencies.tolist() == [12 - 5, 12 - 10, 75 - 41]     # 80: no command after it
+    assert odometry_to_command([1, 2], []).size == 0

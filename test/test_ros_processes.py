@@ -66,6 +66,8 @@ BAD_FILES = {
     'simulator: bad pose count': ('unicycle_sim', '/unicycle_sim:\n  ros__parameters:\n'
                                                   '    initial_poses: [0.0, 0.0]\n',
                                   'initial_poses'),
+    'unknown executor': ('controller', '/**:\n  ros__parameters:\n    executor: threads\n',
+                         'executor'),
     'not YAML': ('controller', '/**:\n  ros__parameters:\n    a: [1, 2\n', 'params file'),
 }
 
@@ -138,8 +140,9 @@ def test_a_cmd_vel_type_mismatch_is_logged(tmp_path, procs):
     assert procs.signal('controller') == 0 and procs.signal('sim') == 0
 
 
-def test_cmd_vel_stamped_from_the_command_line_moves_the_robot(tmp_path, procs):
-    stamped = ['-p', 'cmd_vel_stamped:=true']
+@pytest.mark.parametrize('executor', ['events', 'single_threaded'])
+def test_cmd_vel_stamped_from_the_command_line_moves_the_robot(tmp_path, procs, executor):
+    stamped = ['-p', 'cmd_vel_stamped:=true', '-p', f'executor:={executor}']
     procs.start('sim', ros_command('unicycle_sim', '--params-file', str(CONFIG), *stamped))
     procs.start('controller', ros_command('controller', *ROBOT_1, *stamped))
     rclpy.init()

@@ -32,6 +32,7 @@ import numpy as np
 import osqp
 import scipy
 
+from wpfcbf_ros.benchmarks.campaigns import campaign_speedup, swept_campaign
 from wpfcbf_ros.benchmarks.centralised import centralised_certificate
 from wpfcbf_ros.benchmarks.fleet_step import fleet_layout
 from wpfcbf_ros.benchmarks.per_robot import per_robot_benchmark
@@ -79,8 +80,17 @@ def _centralised_row(robots: int, calls: int) -> Dict[str, float]:
     return {'robots': robots, 'median_ms': 1e3 * t['median_s'], 'p99_ms': 1e3 * t['p99_s']}
 
 
-#: The real-node runs, (control.trigger, robots), where rclpy is installed.
-NODE_RUNS = (('timer', 6), ('odometry', 6), ('timer', 20), ('odometry', 20))
+#: The real-node runs, (control.trigger, executor, robots), where rclpy is installed.
+NODE_RUNS = (('timer', 'events', 6), ('odometry', 'events', 6),
+             ('timer', 'single_threaded', 6), ('odometry', 'single_threaded', 6),
+             ('timer', 'events', 20), ('odometry', 'events', 20))
+
+#: The campaign stage: robots, and (layouts, simulated seconds) for a full and a quick run.
+CAMPAIGN_ROBOTS = 6
+CAMPAIGN_SIZE = {False: (16, 120.0), True: (4, 60.0)}
+
+#: The swept campaign: a controller parameter and its values.
+SWEEP = ('fcbf.gamma', (0.5, 1.0, 2.0))
 
 
 def rclpy_available() -> bool:
@@ -88,10 +98,11 @@ def rclpy_available() -> bool:
     return importlib.util.find_spec('rclpy') is not None
 
 
-def _node_row(trigger: str, robots: int, seconds: float) -> Dict[str, Any]:
+def _node_row(trigger: str, executor: str, robots: int, seconds: float) -> Dict[str, Any]:
     """Measure the real rclpy nodes in a fresh process (``wpfcbf_ros.ros.latency_probe``)."""
     out = subprocess.run([sys.executable, '-m', 'wpfcbf_ros.ros.latency_probe', '--trigger',
-                          trigger, '--robots', str(robots), '--seconds', str(seconds)],
+                          trigger, '--executor', executor, '--robots', str(robots),
+                          '--seconds', str(seconds)],
                          check=True, capture_output=True, text=True, timeout=600)
     return json.loads(out.stdout.strip().splitlines()[-1])
 
@@ -105,14 +116,17 @@ def run_suite(quick: bool = False, out: Optional[Path] = None,
               per_robot_calls: Optional[int] = None,
               fleet_sizes: Sequence[int] = (6, 20, 100, 1000, 5000),
               baseline_sizes: Sequence[int] = (6, 20, 100),
-              node_runs: Optional[Sequence[Tuple[str, int]]] = None,
-              node_seconds: Optional[float] = None) -> Dict[str, Any]:
+              node_runs: Optional[Sequence[Tuple[str, str, int]]] = None,
+              node_seconds: Optional[float] = None,
+              campaign_size: Optional[Tuple[int, float]] = None) -> Dict[str, Any]:
     """
     Run every benchmark; write ``out/bench.json`` when ``out`` is given; return the result.
 
     Where rclpy is installed, ``node_runs`` (default :data:`NODE_RUNS`) also measure the real
     nodes, each for ``node_seconds``: command latency, control rate, a controller's CPU and
-    peak RSS (``nodes`` in the result).
+    peak RSS (``nodes`` in the result). ``campaign_size`` (layouts, simulated seconds; default
+    :data:`CAMPAIGN_SIZE`) sizes the campaign run with 1 job and with every core, and the
+    campaign swept over :data:`SWEEP` (``campaigns`` in the result).
 
     ``progress(done, total, text)`` is called as each stage starts (``done`` stages finished,
     ``text`` naming the one starting) and once at the end (``done == total``).
@@ -120,7 +134,8 @@ def run_suite(quick: bool = False, out: Optional[Path] = None,
     calls = per_robot_calls or (300 if quick else 3000)
     runs = (NODE_RUNS if node_runs is None else tuple(node_runs)) if rclpy_available() else ()
     seconds = node_seconds or (10.0 if quick else 30.0)
-    total = 1 + len(fleet_sizes) + len(baseline_sizes) + len(runs)
+    layouts, duration = campaign_size or CAMPAIGN_SIZE[quick]
+    total = 3 + len(fleet_sizes) + len(baseline_sizes) + len(runs)
     progress(0, total, f'per-robot step: {calls} calls per solver and neighbour count')
     per_robot = per_robot_benchmark(calls)
     fleet = []
@@ -135,10 +150,16 @@ def run_suite(quick: bool = False, out: Optional[Path] = None,
                  f'centralised cvxopt certificate: {n} robots, {reps} calls')
         central.append(_centralised_row(n, reps))
     nodes = []
-    for trigger, robots in runs:
-        progress(total - len(runs) + len(nodes), total,
-                 f'rclpy nodes: {robots} robots, control.trigger {trigger}, {seconds:g} s')
-        nodes.append(_node_row(trigger, robots, seconds))
+    for trigger, executor, robots in runs:
+        progress(total - 2 - len(runs) + len(nodes), total,
+                 f'rclpy nodes: {robots} robots, control.trigger {trigger}, executor '
+                 f'{executor}, {seconds:g} s')
+        nodes.append(_node_row(trigger, executor, robots, seconds))
+    progress(total - 2, total, f'campaign: {CAMPAIGN_ROBOTS} robots, {layouts} layouts, '
+                               f'1 job and {os.cpu_count()}')
+    speedup = campaign_speedup(CAMPAIGN_ROBOTS, layouts, duration)
+    progress(total - 1, total, f'swept campaign: {SWEEP[0]} in {list(SWEEP[1])}')
+    swept = swept_campaign(*SWEEP, CAMPAIGN_ROBOTS, layouts, duration)
     progress(total, total, 'done')
     columns = ('robots', 'median_ms', 'p99_ms', 'realtime_factor')
     result: Dict[str, Any] = {'machine': machine(), 'per_robot': per_robot,
@@ -162,7 +183,10 @@ def run_suite(quick: bool = False, out: Optional[Path] = None,
     result['memory'] = {'peak_rss_mib': {str(r['robots']): r['peak_rss_mib'] for r in fleet}}
     result['nodes'] = nodes if rclpy_available() else {'skipped': 'rclpy is not installed'}
     for row in nodes:
-        goals[f'node_latency_p99_ms_{row["trigger"]}_at_{row["robots"]}'] = row['latency_p99_ms']
+        goals[f'node_latency_p99_ms_{row["trigger"]}_{row["executor"]}_at_{row["robots"]}'] = (
+            row['latency_p99_ms'])
+    result['campaigns'] = {'jobs': speedup, 'sweep': swept}
+    goals[f'campaign_speedup_at_{speedup["jobs"]}_jobs'] = speedup['speedup']
     if out is not None:
         out.mkdir(parents=True, exist_ok=True)
         (out / 'bench.json').write_text(json.dumps(result, indent=2) + '\n')
@@ -188,13 +212,26 @@ def format_table(result: Dict[str, Any]) -> str:
         lines.append(f'{r["robots"]:>7} {r["median_ms"]:>10.2f} {r["p99_ms"]:>8.2f} '
                      f'{r["realtime_factor"]:>10.1f} {c_text:>15} {rss[str(r["robots"])]:>13.1f}')
     if isinstance(result.get('nodes'), list) and result['nodes']:
-        lines += ['', f'{"robots":>7} {"trigger":<9} {"latency_ms":>10} {"p99_ms":>8} '
-                      f'{"rate_hz":>8} {"cpu_s/s":>8} {"peak_rss_MiB":>13}   (rclpy nodes)']
+        lines += ['', f'{"robots":>7} {"trigger":<9} {"executor":<16} {"latency_ms":>10} '
+                      f'{"p99_ms":>8} {"rate_hz":>8} {"cpu_s/s":>8} {"peak_rss_MiB":>13}'
+                      '   (rclpy nodes)']
         for r in result['nodes']:
-            lines.append(f'{r["robots"]:>7} {r["trigger"]:<9} {r["latency_median_ms"]:>10.2f} '
+            lines.append(f'{r["robots"]:>7} {r["trigger"]:<9} {r["executor"]:<16} '
+                         f'{r["latency_median_ms"]:>10.2f} '
                          f'{r["latency_p99_ms"]:>8.2f} {r["control_rate_hz"]:>8.1f} '
                          f'{r["controller_cpu_per_s"]:>8.3f} '
                          f'{r["controller_peak_rss_mib"]:>13.1f}')
+    jobs, sweep = result['campaigns']['jobs'], result['campaigns']['sweep']
+    lines += ['', f'campaign, {jobs["robots"]} robots, {jobs["layouts"]} layouts of at most '
+                  f'{jobs["duration"]:g} s: {jobs["wall_1_job_s"]:.1f} s with 1 job, '
+                  f'{jobs["wall_jobs_s"]:.1f} s with {jobs["jobs"]} '
+                  f'({jobs["speedup"]:.2f}x), same results: {jobs["identical"]}',
+              f'{sweep["parameter"]:>12} {"arrived":>8} {"median_s":>9} {"max_s":>7} '
+              f'{"collisions":>10}   (swept campaign)']
+    for r in sweep['rows']:
+        median, top = (('-' if v is None else f'{v:.1f}') for v in (r['median_s'], r['max_s']))
+        lines.append(f'{r["value"]:>12g} {r["arrival_rate"]:>8.0%} {median:>9} {top:>7} '
+                     f'{r["collisions"]:>10}')
     lines += ['', 'goals (ratios in this run):']
     lines += [f'  {k}: {v:.2f}' for k, v in result['goals'].items()]
     return '\n'.join(lines)

@@ -126,6 +126,13 @@ USE_SIM_TIME = ParamSpec('use_sim_time', 'bool', False,
                          'run on simulated time from /clock (rosgraph_msgs/Clock), published by '
                          'unicycle_sim')
 
+#: How an rclpy node spins (wpfcbf_ros.ros.executor); the in-process and DDS loops ignore it.
+EXECUTOR = ParamSpec('executor', 'string', 'events',
+                     'rclpy executor: events (rclpy.experimental.EventsExecutor; an rclpy older '
+                     'than 7.1.4 falls back to single_threaded, with a warning) or '
+                     'single_threaded; other transports ignore it',
+                     choices=('events', 'single_threaded'), read_only=True)
+
 CONTROLLER = _table(
     ParamSpec('robot_name', 'string', '', 'this robot (empty: the node namespace)',
               read_only=True),
@@ -197,6 +204,7 @@ CONTROLLER = _table(
               'let runtime changes weaken safety.*, arena.*, actuator.*, nid.l and odom_timeout '
               '(false: each may only tighten, see Security)', read_only=True),
     USE_SIM_TIME,
+    EXECUTOR,
 )
 
 SIMULATOR = _table(
@@ -218,6 +226,7 @@ SIMULATOR = _table(
               'collision centre ahead of the robot centre (m)', minimum=0.0),
     ParamSpec('cmd_vel_stamped', 'bool', False, 'subscribe to geometry_msgs/TwistStamped',
               read_only=True),
+    EXECUTOR,
 )
 
 SUPERVISOR = _table(
@@ -248,6 +257,7 @@ SUPERVISOR = _table(
               'diameter of the safety discs on /fleet/markers, and the spacing in the warning '
               'when the fleet exceeds what G holds (m)', minimum=0.0, exclusive_minimum=True),
     USE_SIM_TIME,
+    EXECUTOR,
     *BARRIER.values(),
 )
 

@@ -15,16 +15,18 @@
 """
 Figures of the real rclpy nodes: command latency, control rate, CPU and memory of a controller.
 
-``python -m wpfcbf_ros.ros.latency_probe [--trigger timer|odometry] [--robots N] [--seconds S]``
-starts the launch file's fleet (``fleet_nodes``: simulator, N controllers, supervisor) as rclpy
-processes on loopback, each controller with ``control.trigger``, and a probe node that
-subscribes to every robot's ``odom`` and ``cmd_vel`` (reliable, depth 10). For each command it
-takes the time since the latest odometry of that robot arrived: both reach the probe as they
-reach the controller and the simulator, so this is the age of the pose a command acts on,
-transport included. It also counts robot_1's commands per second of wall time, and reads
-robot_1's controller process from ``/proc``: CPU seconds per wall second and peak RSS. With
-more robots than the case study has, they start on a random layout (campaign rules). Prints one
-JSON line. Needs rclpy (the ``ros`` extra).
+``python -m wpfcbf_ros.ros.latency_probe [--trigger timer|odometry] [--executor events|
+single_threaded] [--robots N] [--seconds S]`` starts the launch file's fleet (``fleet_nodes``:
+simulator, N controllers, supervisor) as rclpy processes on loopback, each node with that
+``executor`` and each controller with ``control.trigger``, and a probe node that subscribes to
+every robot's ``odom`` and ``cmd_vel``. The latency is the issue's "odometry published -> next
+cmd_vel received": for each odometry message, the time from its publication to the reception of
+the first command that robot's controller published after it. Both times are the middleware's
+(the message info's ``source_timestamp`` and ``received_timestamp``, on the system clock), so the
+probe's own scheduling does not enter. It also counts robot_1's commands per second of wall time,
+and reads robot_1's controller process from ``/proc``: CPU seconds per wall second and peak RSS.
+With more robots than the case study has, they start on a random layout (campaign rules). Prints
+one JSON line. Needs rclpy (the ``ros`` extra).
 """
 
 import argparse
@@ -34,7 +36,7 @@ from pathlib import Path
 import subprocess
 import tempfile
 import time
-from typing import Any, Dict, List
+from typing import Any, Dict, List, Tuple
 
 import numpy as np
 import rclpy
@@ -42,6 +44,7 @@ from geometry_msgs.msg import Twist
 from nav_msgs.msg import Odometry
 import yaml
 
+from wpfcbf_ros.benchmarks.timing import odometry_to_command
 from wpfcbf_ros.runs.campaign import random_layout
 from wpfcbf_ros.runs.config import default_params_file, load_fleet_config
 from wpfcbf_ros.runs.launch_plan import fleet_nodes
@@ -51,6 +54,9 @@ __all__ = ['node_figures']
 
 #: How long every controller is given to send its first command (s).
 STARTUP_TIMEOUT = 120.0
+
+#: The probe's queue per topic: deep enough that a busy probe loses no sample.
+QUEUE = 200
 
 
 def _fleet_file(robots: int, folder: Path) -> Path:
@@ -79,7 +85,7 @@ def _proc_figures(pid: int) -> Dict[str, float]:
 
 
 def node_figures(trigger: str = 'timer', robots: int = 6, seconds: float = 20.0,
-                 warmup: float = 2.0) -> Dict[str, Any]:
+                 warmup: float = 2.0, executor: str = 'events') -> Dict[str, Any]:
     """
     Run the fleet and return the figures of ``seconds`` s.
 
@@ -91,6 +97,7 @@ def node_figures(trigger: str = 'timer', robots: int = 6, seconds: float = 20.0,
         params = _fleet_file(robots, folder)
         plan = fleet_nodes(load_parameter_file(params), str(params))
         for spec in plan:
+            spec.values['executor'] = executor
             if spec.executable == 'controller':
                 spec.values['control.trigger'] = trigger
         names = [spec.namespace for spec in plan if spec.namespace]
@@ -99,25 +106,25 @@ def node_figures(trigger: str = 'timer', robots: int = 6, seconds: float = 20.0,
         procs = {spec.fqn: subprocess.Popen(spec.command(params, folder), stdout=logs[spec.fqn],
                                             stderr=subprocess.STDOUT)
                  for spec in plan}
-        latest: Dict[str, float] = {}
-        latencies: List[float] = []
-        commands = [0]
+        odom_sent: Dict[str, List[int]] = {robot: [] for robot in names}
+        cmd_times: Dict[str, List[Tuple[int, int]]] = {robot: [] for robot in names}
         heard: set = set()
         recording = [False]
         rclpy.init()
         node = rclpy.create_node('latency_probe')
         try:
             for robot in names:
-                def odom(msg: Odometry, robot: str = robot) -> None:
-                    latest[robot] = time.perf_counter()
+                def odom(msg: Odometry, info: Dict[str, Any], robot: str = robot) -> None:
+                    if recording[0]:
+                        odom_sent[robot].append(info['source_timestamp'])
 
-                def cmd(msg: Twist, robot: str = robot) -> None:
+                def cmd(msg: Twist, info: Dict[str, Any], robot: str = robot) -> None:
                     heard.add(robot)
-                    if recording[0] and robot in latest:
-                        latencies.append(time.perf_counter() - latest[robot])
-                        commands[0] += robot == 'robot_1'
-                node.create_subscription(Odometry, f'/{robot}/odom', odom, 10)
-                node.create_subscription(Twist, f'/{robot}/cmd_vel', cmd, 10)
+                    if recording[0]:
+                        cmd_times[robot].append((info['source_timestamp'],
+                                                 info['received_timestamp']))
+                node.create_subscription(Odometry, f'/{robot}/odom', odom, QUEUE)
+                node.create_subscription(Twist, f'/{robot}/cmd_vel', cmd, QUEUE)
             deadline = time.monotonic() + STARTUP_TIMEOUT
             while len(heard) < len(names) and time.monotonic() < deadline:
                 rclpy.spin_once(node, timeout_sec=0.01)
@@ -132,6 +139,7 @@ def node_figures(trigger: str = 'timer', robots: int = 6, seconds: float = 20.0,
                 rclpy.spin_once(node, timeout_sec=0.01)
             wall = time.monotonic() - begin
             after = _proc_figures(pid)
+            recording[0] = False
         finally:
             node.destroy_node()
             rclpy.try_shutdown()
@@ -141,14 +149,18 @@ def node_figures(trigger: str = 'timer', robots: int = 6, seconds: float = 20.0,
                 proc.wait(20)
             for log in logs.values():
                 log.close()
-            if not latencies:
+            latencies = np.concatenate([odometry_to_command(odom_sent[r], cmd_times[r])
+                                        for r in names])
+            if not latencies.size:
                 raise RuntimeError('no command heard from the fleet; robot_1 controller said:\n'
                                    + (folder / 'controller_robot_1.log').read_text()[-2000:])
-    ms = 1e3 * np.asarray(latencies)
-    return {'trigger': trigger, 'robots': robots, 'seconds': seconds, 'commands': len(ms),
+    commands = len(cmd_times['robot_1'])
+    ms = 1e-6 * latencies
+    return {'trigger': trigger, 'executor': executor, 'robots': robots, 'seconds': seconds,
+            'samples': len(ms),
             'latency_median_ms': float(np.median(ms)),
             'latency_p99_ms': float(np.percentile(ms, 99)),
-            'control_rate_hz': commands[0] / wall,
+            'control_rate_hz': commands / wall,
             'controller_cpu_per_s': (after['cpu_s'] - before['cpu_s']) / wall,
             'controller_peak_rss_mib': after['peak_rss_mib']}
 
@@ -157,10 +169,12 @@ def main() -> None:
     """Print the figures of one run as a JSON line."""
     parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
     parser.add_argument('--trigger', choices=('timer', 'odometry'), default='timer')
+    parser.add_argument('--executor', choices=('events', 'single_threaded'), default='events')
     parser.add_argument('--robots', type=int, default=6)
     parser.add_argument('--seconds', type=float, default=20.0)
     args = parser.parse_args()
-    print(json.dumps(node_figures(args.trigger, args.robots, args.seconds)))
+    print(json.dumps(node_figures(args.trigger, args.robots, args.seconds,
+                                  executor=args.executor)))
 
 
 if __name__ == '__main__':

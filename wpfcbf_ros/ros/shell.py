@@ -19,7 +19,7 @@ from typing import Any, Callable, Mapping, Optional, Sequence
 
 import rclpy
 from rclpy.clock import Clock, ClockType
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.executors import Executor, ExternalShutdownException
 import rclpy.logging
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
@@ -31,6 +31,7 @@ from wpfcbf_ros.params.ros_arguments import parameter_sources
 from wpfcbf_ros.params.schema import NODE_SCHEMAS, ParamSpec
 from wpfcbf_ros.params.yaml_file import merge_sources, node_overrides
 from wpfcbf_ros.ros import stop
+from wpfcbf_ros.ros.executor import make_executor
 from wpfcbf_ros.ros.parameters import declare_from_schema
 
 __all__ = ['EndpointTypeCheck', 'StartError', 'build_logic', 'check_ros_arguments',
@@ -153,11 +154,12 @@ def run(make_node: Callable[..., Node], args: Optional[Sequence[str]] = None,
     except RuntimeError as exc:       # rcl's RCLError: e.g. a parameter file it cannot parse
         rclpy.logging.get_logger(name).fatal(f'cannot start: {exc}')
         raise SystemExit(1) from None
-    executor = SingleThreadedExecutor()
+    executor: Optional[Executor] = None
     node = None
     failed = False
     try:
         node = make_node(ros_args=argv)
+        executor = make_executor(node)
         executor.add_node(node)
         while not stop.requested() and rclpy.ok() and not (finished and finished(node)):
             executor.spin_once(timeout_sec=SPIN_PERIOD)
@@ -166,7 +168,8 @@ def run(make_node: Callable[..., Node], args: Optional[Sequence[str]] = None,
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
-        executor.shutdown()
+        if executor is not None:
+            executor.shutdown()
         if node is not None:
             node.destroy_node()
         rclpy.try_shutdown()
