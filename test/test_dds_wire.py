@@ -35,7 +35,7 @@ channels = require('wpfcbf_ros.dds.channels')
 
 from wpfcbf_ros.nodes.messages import (  # noqa: E402
     Clock, ControllerStatus, FleetEvents, FleetStatus, Marker, MarkerArray, Odometry,
-    ParameterChange, Velocity)
+    ParameterChange, PoseReset, Velocity)
 
 STORE = typesys.get_typestore(typesys.Stores.ROS2_JAZZY)
 TYPES = [ros.Time, ros.Header, ros.Point, ros.Quaternion, ros.Pose, ros.PoseWithCovariance,
@@ -138,8 +138,12 @@ LOGIC_MESSAGES = [
     ('/robot_1/fcbf_status', ControllerStatus(1.0, 'robot_1', 'nominal', -0.25, 3.5,
                                               'fcbf_relaxed', 0.01, 1.2e-4, 0.3, 'r', 'none')),
     ('/fleet/events', FleetEvents(2.0, (('robot_1', 'robot_2'),), ('robot_3',), (), 0.12)),
+    ('/fleet/events', FleetEvents(2.5, (), (), (), 0.3, ('robot_2', 'robot_4'))),
     ('/fleet/status', FleetStatus(2.0, (('robot_1', 'converged'), ('robot_2', 'stage1')), False,
                                   ('robot_2',))),
+    ('/fleet/status', FleetStatus(3.0, (('robot_1', 'nominal'), ('robot_2', 'nominal')), False,
+                                  (), (('robot_1', 'robot_2'), ('robot_2', 'robot_1')))),
+    ('/unicycle_sim/set_pose', PoseReset(5.0, 'robot_2', 0.4, -0.3, 0.0)),
     ('/robot_1/controller/parameter_requests',
      ParameterChange(4.0, (('stage', 'stage1'), ('barrier.mu1', 1.0), ('barrier.mu2', 0.5),
                            ('deadlock.resolution', False), ('barrier.p', 4)),
@@ -148,7 +152,8 @@ LOGIC_MESSAGES = [
 ]
 
 
-@pytest.mark.parametrize('topic, message', LOGIC_MESSAGES, ids=[t for t, _ in LOGIC_MESSAGES])
+@pytest.mark.parametrize('topic, message', LOGIC_MESSAGES,
+                         ids=[f'{t}-{i}' for i, (t, _) in enumerate(LOGIC_MESSAGES)])
 def test_channel_messages_serialise_like_rosbags_and_round_trip(topic, message):
     ch = channels.channel(topic)
     sample = ch.encode(message)

@@ -52,7 +52,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument('--inject', action='append', default=[], metavar='NODE=RULE',
                         type=_node_fault,
                         help='fault on what NODE (unicycle_sim, supervisor or a robot) '
-                             'publishes, as in wpfcbf node --inject; repeatable')
+                             'publishes, or with in: receives, as in wpfcbf node --inject; '
+                             'repeatable')
 
 
 def main(args: argparse.Namespace) -> int:

@@ -48,7 +48,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help='keep DDS discovery and data on 127.0.0.1')
     parser.add_argument('--inject', action='append', default=[], metavar='RULE', type=_fault,
                         help='fault on a published topic: drop:TOPIC:START:END or '
-                             'delay:TOPIC:START:END:SECONDS (node clock, s); repeatable')
+                             'delay:TOPIC:START:END:SECONDS (node clock, s); prefixed with '
+                             'in: on a subscribed topic, at this node only; repeatable')
     parser.add_argument('--duration', type=float, default=None,
                         help='stop after this many seconds (default: run until signalled)')
 

@@ -28,15 +28,15 @@ from cyclonedds.util import duration
 
 from wpfcbf_ros.dds import ros_types as ros
 from wpfcbf_ros.nodes.messages import (Clock, MarkerArray, Odometry, ParameterChange,
-                                       Velocity)
+                                       PoseReset, Velocity)
 from wpfcbf_ros.nodes.status_codec import (Diagnostic, events_diagnostic, events_from_pairs,
                                            fleet_status_diagnostic, fleet_status_from_pairs,
                                            status_diagnostic, status_from_pairs)
 from wpfcbf_ros.nodes.topics import (CLOCK_TOPIC, controller_fqn, EVENTS_TOPIC,
-                                     FLEET_STATUS_TOPIC, MARKERS_TOPIC)
-from wpfcbf_ros.nodes.wire import (base_frame, fill_marker, fill_odometry, fill_twist,
-                                   read_marker, read_odometry, read_velocity, seconds_to_stamp,
-                                   stamp_to_seconds)
+                                     FLEET_STATUS_TOPIC, MARKERS_TOPIC, RESET_TOPIC)
+from wpfcbf_ros.nodes.wire import (base_frame, fill_marker, fill_odometry, fill_pose_reset,
+                                   fill_twist, read_marker, read_odometry, read_pose_reset,
+                                   read_velocity, seconds_to_stamp, stamp_to_seconds)
 
 __all__ = ['Channel', 'channel', 'clock_qos', 'dds_topic_name', 'marker_array',
            'parameter_event', 'parameter_value', 'reliable_qos', 'sensor_data_qos']
@@ -152,6 +152,12 @@ def _odometry(robot: str) -> Callable[[Odometry], ros.Odometry]:
     return encode
 
 
+def _pose_reset(reset: PoseReset) -> ros.Odometry:
+    msg = fill_pose_reset(ros.Odometry(), reset)
+    msg.header.stamp = _time(reset.stamp)
+    return msg
+
+
 def _twist(robot: str, stamped: bool) -> Callable[[Velocity], Any]:
     def encode(cmd: Velocity) -> Any:
         if not stamped:
@@ -195,6 +201,9 @@ def channel(topic: str, cmd_vel_stamped: bool = False) -> Channel:
                        lambda m, now: events_from_pairs(_pairs(m), now))
     if topic == MARKERS_TOPIC:
         return Channel(ros.MarkerArray, reliable_qos(), marker_array, _read_markers)
+    if topic == RESET_TOPIC:
+        return Channel(ros.Odometry, reliable_qos(), _pose_reset,
+                       lambda m, now: read_pose_reset(m))
     if topic == FLEET_STATUS_TOPIC:
         return Channel(ros.DiagnosticStatus, reliable_qos(),
                        lambda s: _diagnostic(fleet_status_diagnostic(s)),

@@ -13,37 +13,46 @@
 # limitations under the License.
 
 """
-Faults injected into a node's publications, to test the fleet when data comes late or not at all.
+Faults injected into what a node publishes or receives: data that comes late or not at all.
 
 A rule is ``drop:TOPIC:START:END`` (nothing on TOPIC from START to END s of the node's clock) or
-``delay:TOPIC:START:END:SECONDS`` (what is published then is sent SECONDS later). The node's
-clock starts when the node does.
+``delay:TOPIC:START:END:SECONDS`` (what is published then is sent SECONDS later). These act on
+what the node publishes, so every subscriber misses it. Prefixed with ``in:`` (``in:drop:...``,
+``in:delay:...``) a rule acts on what the node receives on TOPIC instead: only this node misses
+it or gets it late, as when one reader loses a link; ``out:`` is the default, spelt out. The
+node's clock starts when the node does, or is simulated time under ``use_sim_time``.
 """
 
 from dataclasses import dataclass
-from typing import Sequence, Tuple
+from typing import Iterable, Sequence, Tuple
 
-__all__ = ['FaultPlan', 'FaultRule', 'parse_fault']
+__all__ = ['SIDES', 'FaultPlan', 'FaultRule', 'parse_fault']
+
+#: Where a rule acts: ``out`` on the node's publications, ``in`` on what it receives.
+SIDES = ('out', 'in')
+_FORMS = ('drop:TOPIC:START:END or delay:TOPIC:START:END:SECONDS, optionally after in: or '
+          'out:')
 
 
 @dataclass(frozen=True)
 class FaultRule:
-    """One injected fault on one topic over one time window."""
+    """One injected fault on one topic, on one side of the node, over one time window."""
 
     kind: str
     topic: str
     start: float
     end: float
     delay: float = 0.0
+    side: str = 'out'
 
-    def applies(self, topic: str, now: float) -> bool:
-        """Return whether a publication on ``topic`` at ``now`` is affected."""
-        return topic == self.topic and self.start <= now < self.end
+    def applies(self, topic: str, now: float, side: str = 'out') -> bool:
+        """Return whether a message on ``topic`` at ``now``, on ``side``, is affected."""
+        return side == self.side and topic == self.topic and self.start <= now < self.end
 
 
 def parse_fault(text: str) -> FaultRule:
     """
-    Parse ``drop:TOPIC:START:END`` or ``delay:TOPIC:START:END:SECONDS``.
+    Parse ``[in:|out:]drop:TOPIC:START:END`` or ``[in:|out:]delay:TOPIC:START:END:SECONDS``.
 
     Raises
     ------
@@ -52,10 +61,10 @@ def parse_fault(text: str) -> FaultRule:
 
     """
     parts = text.split(':')
+    side = parts.pop(0) if parts and parts[0] in SIDES else 'out'
     expected = {'drop': 4, 'delay': 5}
     if not parts or parts[0] not in expected:
-        raise ValueError(f'fault {text!r}: expected drop:TOPIC:START:END or '
-                         f'delay:TOPIC:START:END:SECONDS')
+        raise ValueError(f'fault {text!r}: expected {_FORMS}')
     if len(parts) != expected[parts[0]]:
         raise ValueError(f'fault {text!r}: {parts[0]} takes {expected[parts[0]] - 1} fields '
                          f'after the kind, got {len(parts) - 1}')
@@ -67,7 +76,8 @@ def parse_fault(text: str) -> FaultRule:
         raise ValueError(f'fault {text!r}: START, END and SECONDS must be numbers') from None
     if not numbers[0] < numbers[1] or (len(numbers) == 3 and numbers[2] <= 0.0):
         raise ValueError(f'fault {text!r}: expected START < END and SECONDS > 0')
-    return FaultRule(parts[0], parts[1], *numbers)
+    delay = numbers[2] if len(numbers) == 3 else 0.0
+    return FaultRule(parts[0], parts[1], numbers[0], numbers[1], delay, side)
 
 
 @dataclass(frozen=True)
@@ -81,9 +91,26 @@ class FaultPlan:
         """Return the plan of ``--inject`` arguments."""
         return cls(tuple(parse_fault(t) for t in texts))
 
-    def delay(self, topic: str, now: float) -> float:
-        """Return how long to hold a publication: 0 to send it now, inf to drop it."""
+    def check(self, subscribed: Iterable[str], published: Iterable[str]) -> None:
+        """
+        Check that every rule names a topic the node has on that side.
+
+        Raises
+        ------
+        ValueError
+            Naming the rule, its side and the node's topics there.
+
+        """
+        topics = {'in': sorted(subscribed), 'out': sorted(published)}
         for rule in self.rules:
-            if rule.applies(topic, now):
+            if rule.topic not in topics[rule.side]:
+                what = 'receives' if rule.side == 'in' else 'publishes'
+                raise ValueError(f'fault {rule.side}:{rule.kind}:{rule.topic}: this node '
+                                 f'{what} no {rule.topic} (it {what} {topics[rule.side]})')
+
+    def delay(self, topic: str, now: float, side: str = 'out') -> float:
+        """Return how long to hold a message: 0 to pass it now, inf to drop it."""
+        for rule in self.rules:
+            if rule.applies(topic, now, side):
                 return float('inf') if rule.kind == 'drop' else rule.delay
         return 0.0

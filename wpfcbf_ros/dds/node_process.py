@@ -82,17 +82,21 @@ def build_logic(kind: str, params_file: Optional[Path], name: Optional[str]) -> 
 def run_node(kind: str, params_file: Optional[Path], name: Optional[str] = None,
              loopback: bool = False, faults: Sequence[str] = (),
              duration: Optional[float] = None) -> int:
-    """Run one node until SIGINT, SIGTERM or ``duration`` s; return the exit code."""
+    """Run one node until SIGINT, SIGTERM or ``duration`` s; return its exit code (2: bad rule)."""
     _stop_with_launcher()
     logic, display = build_logic(kind, params_file, name)
     log = stderr_logger(display)
     logic.log = log
     params = logic.params
-    node = DdsNode(logic, open_participant(loopback),
-                   cmd_vel_stamped=bool(params.get('cmd_vel_stamped', False)),
-                   faults=FaultPlan.parse(faults),
-                   rate_scale=params.get('real_time_factor', 1.0), log=log,
-                   use_sim_time=params.get('use_sim_time', False))
+    try:
+        node = DdsNode(logic, open_participant(loopback),
+                       cmd_vel_stamped=bool(params.get('cmd_vel_stamped', False)),
+                       faults=FaultPlan.parse(faults),
+                       rate_scale=params.get('real_time_factor', 1.0), log=log,
+                       use_sim_time=params.get('use_sim_time', False))
+    except ValueError as exc:       # a fault rule on a topic the node does not have
+        log(f'error: {exc}')
+        return 2
     for sig in (signal.SIGINT, signal.SIGTERM):
         signal.signal(sig, lambda *_: node.request_stop())
     shutdown = isinstance(logic, SupervisorLogic) and logic.params['shutdown_on_converged']

@@ -18,7 +18,8 @@ Run one node logic over DDS: its subscriptions as readers, its publications as w
 A :class:`DdsNode` is what an rclpy node is to the ROS shells, with nothing but a participant:
 samples are taken as they arrive and handed to the logic with the node's clock, timers fire on
 that clock at multiples of their period (a late tick fires once, and the next stays on the
-grid), and what a handler returns is written at once or, under an injected delay, later.
+grid), and what a handler returns is written at once or, under an injected delay, later. An
+injected fault on the receiving side (``in:``) drops a sample or hands it over later.
 
 The clock is the system's (seconds since the node started, monotonic), or with
 ``use_sim_time`` the latest ``/clock`` (rosgraph_msgs/Clock), as in ROS 2. Until ``/clock``
@@ -76,7 +77,8 @@ class DdsNode:
     cmd_vel_stamped
         ``cmd_vel`` is geometry_msgs/TwistStamped rather than Twist.
     faults
-        Drops and delays injected into its publications.
+        Drops and delays injected into its publications and subscriptions; each rule must
+        name a topic the node has on that side (ValueError otherwise).
     reader_qos
         QoS of every reader instead of each topic's own (a recorder asks for every sample).
     rate_scale
@@ -128,7 +130,9 @@ class DdsNode:
                                                qos=reliable_qos()), ch)
         self._timers = [[period / rate_scale, period / rate_scale, handler]
                         for period, handler in logic.timers()]
+        self.faults.check(subscriptions, self._writers)
         self._held: List[Tuple[float, int, str, Any]] = []
+        self._incoming: List[Tuple[float, int, Callable, Any]] = []
         self._order = itertools.count()
         #: Samples dropped because they did not decode, by topic.
         self.decode_errors: Counter = Counter()
@@ -199,12 +203,19 @@ class DdsNode:
             if due <= now:
                 self.publish(handler(now))
                 timer[0] = due + period * max(1.0, math.floor((now - due) / period) + 1.0)
+        while self._incoming and self._incoming[0][0] <= now:
+            _, _, handler, message = heapq.heappop(self._incoming)
+            self.publish(handler(message, now))
         while self._held and self._held[0][0] <= now:
             _, _, topic, message = heapq.heappop(self._held)
             self._write(topic, message)
 
     def deliver(self, topic: str, ch: Channel, handler: Callable, sample: Any) -> None:
-        """Decode a sample and hand it to its handler; one that does not decode is dropped."""
+        """
+        Decode a sample and hand it to its handler; one that does not decode is dropped.
+
+        A receiving-side fault drops it, or holds it for its delay.
+        """
         now = self.now()
         try:
             message = ch.decode(sample, now)
@@ -212,7 +223,11 @@ class DdsNode:
             self.decode_errors[topic] += 1
             self.log(f'ignored a message on {topic} ({self.decode_errors[topic]} so far): {exc}')
             return
-        self.publish(handler(message, now))
+        hold = self.faults.delay(topic, now, 'in')
+        if hold == 0.0:
+            self.publish(handler(message, now))
+        elif math.isfinite(hold):
+            heapq.heappush(self._incoming, (now + hold, next(self._order), handler, message))
 
     def _wait_for_clock(self) -> None:
         waiting = getattr(self.logic, 'waiting', None)
@@ -222,8 +237,7 @@ class DdsNode:
 
     def _next_due(self) -> float:
         dues = [timer[0] for timer in self._timers]
-        if self._held:
-            dues.append(self._held[0][0])
+        dues += [queue[0][0] for queue in (self._held, self._incoming) if queue]
         return min(dues, default=math.inf)
 
     def spin(self, until: Optional[float] = None,

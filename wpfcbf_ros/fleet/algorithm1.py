@@ -100,6 +100,19 @@ class Algorithm1:
         """Return whether every robot is ``converged``."""
         return all(r.stage == 'converged' for r in self._robots.values())
 
+    def restart(self, robot: str, time: float) -> StageSwitch:
+        """
+        Put ``robot`` back to ``nominal`` and return that switch.
+
+        For a robot moved away from where its stage was decided (a reset): ``converged`` no
+        longer holds, and the singular-set evidence of ``stage1``/``stage2`` was of the old
+        trajectory.
+        """
+        state = self._robots[robot]
+        state.stage = 'nominal'
+        state.history.append((time, 'nominal'))
+        return StageSwitch(robot, 'nominal', *self.weights('nominal'), time)
+
     def report(self, robot: str, stage: str, upsilon: float, lie_norm: float,
                time: float) -> Optional[StageSwitch]:
         """

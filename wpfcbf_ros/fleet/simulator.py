@@ -106,6 +106,30 @@ class UnicycleFleet:
         self.commands[index] = (v, omega)
         self.command_time[index] = stamp
 
+    def set_pose(self, index: int, x: float, y: float, phi: float) -> None:
+        """Put robot ``index`` at ``(x, y, phi)``, at rest until its next command."""
+        self.poses[index] = (x, y, wrap_angle(phi))
+        self.commands[index] = 0.0
+        self.applied[index] = 0.0
+
+    def placement_error(self, index: int, x: float, y: float, phi: float) -> str:
+        """
+        Return why robot ``index`` may not be put at ``(x, y, phi)``, or ''.
+
+        The centre must be inside the arena (when it is enabled), and the collision centre at
+        least ``collision.distance`` from every other robot's.
+        """
+        p = self.params
+        if p['arena.enabled']:
+            xmin, xmax, ymin, ymax = p['arena.bounds']
+            if not (xmin <= x <= xmax and ymin <= y <= ymax):
+                return f'outside the arena {list(p["arena.bounds"])}'
+        others = np.delete(self.collision_centres(), index, axis=0)
+        centre = collision_centres(np.array([[x, y, phi]]), p['collision.offset'])[0]
+        if len(others) and np.hypot(*(others - centre).T).min() < p['collision.distance']:
+            return 'in collision with another robot'
+        return ''
+
     def set_commands(self, v: np.ndarray, omega: np.ndarray, stamp: float) -> None:
         """Store every robot's command at once (non-finite commands become zero)."""
         commands = np.stack((v, omega), axis=-1)

@@ -35,10 +35,10 @@ from wpfcbf_ros.fleet.algorithm1 import Algorithm1, resolve_mu_safe
 from wpfcbf_ros.fleet.simulator import StepReport, UnicycleFleet
 from wpfcbf_ros.nodes.markers import fleet_markers, supervisor_boundary
 from wpfcbf_ros.nodes.messages import (Clock, ControllerStatus, FleetEvents, FleetStatus,
-                                       Odometry, ParameterChange, Velocity)
+                                       Odometry, ParameterChange, PoseReset, Velocity)
 from wpfcbf_ros.nodes.topics import (CLOCK_TOPIC, cmd_vel_topic, controller_fqn, EVENTS_TOPIC,
                                      FLEET_STATUS_TOPIC, MARKERS_TOPIC, odom_topic,
-                                     parameter_topic, status_topic)
+                                     parameter_topic, RESET_TOPIC, status_topic)
 from wpfcbf_ros.params.safety import check_request, check_runtime_change
 from wpfcbf_ros.params.schema import CONTROLLER, SUPERVISOR
 from wpfcbf_ros.params.validate import validate_parameters
@@ -305,7 +305,14 @@ class ControllerLogic:
 
 
 class SimulatorLogic:
-    """The unicycle simulator node: commands in; odometry and rule violations out every ``dt``."""
+    """
+    The unicycle simulator node: commands in; odometry and rule violations out every ``dt``.
+
+    A pose on ``/unicycle_sim/set_pose`` puts a robot there, at rest, and is announced in
+    ``/fleet/events`` (``reset``), so that the supervisor restarts Algorithm 1 for it. A reset
+    of an unknown robot, with a non-finite value or a zero or non-unit quaternion, outside the
+    arena or onto another robot is refused and counted.
+    """
 
     def __init__(self, params: Mapping[str, Any]) -> None:
         self.fleet = UnicycleFleet(params)
@@ -319,9 +326,11 @@ class SimulatorLogic:
         self.log: Callable[[str], None] = _ignore
 
     def subscriptions(self) -> Dict[str, Handler]:
-        """Return every robot's ``cmd_vel``."""
-        return {cmd_vel_topic(name): self._command_callback(i)
-                for i, name in enumerate(self.fleet.names)}
+        """Return every robot's ``cmd_vel``, and the pose resets."""
+        subs: Dict[str, Handler] = {cmd_vel_topic(name): self._command_callback(i)
+                                    for i, name in enumerate(self.fleet.names)}
+        subs[RESET_TOPIC] = self.reset_callback
+        return subs
 
     def publications(self) -> List[str]:
         """Return the topics this node publishes on."""
@@ -340,6 +349,29 @@ class SimulatorLogic:
             self.fleet.set_command(index, msg.v, msg.omega, self.fleet.time)
             return []
         return callback
+
+    def reset_callback(self, msg: PoseReset, now: float) -> List[Publication]:
+        """Put a robot at the pose of ``msg``, or refuse and count it; announce a reset."""
+        reason = self.invalid_reset(msg)
+        if reason:
+            _count(self.rejected, f'pose reset refused: {reason}', self.log)
+            return []
+        self.fleet.set_pose(self.fleet.names.index(msg.robot), msg.x, msg.y, msg.phi)
+        self.log(f'{msg.robot} reset to ({msg.x:.3f}, {msg.y:.3f}, {msg.phi:.3f})')
+        f = self.fleet
+        return [(EVENTS_TOPIC, FleetEvents(f.time, (), (), (), f.collisions()[1], (msg.robot,)))]
+
+    def invalid_reset(self, msg: PoseReset) -> str:
+        """Return why a pose reset cannot be applied, or ''."""
+        if msg.robot not in self.fleet.names:
+            return f'unknown robot {msg.robot[:40]!r}'
+        if not all(math.isfinite(v) for v in (msg.x, msg.y, msg.phi, msg.quaternion_norm)):
+            return f'{msg.robot}: a non-finite pose'
+        if abs(msg.quaternion_norm * msg.quaternion_norm - 1.0) > QUATERNION_TOLERANCE:
+            return f'{msg.robot}: a zero or non-unit quaternion'
+        error = self.fleet.placement_error(self.fleet.names.index(msg.robot), msg.x, msg.y,
+                                           msg.phi)
+        return f'{msg.robot}: {error}' if error else ''
 
     def start(self) -> List[Publication]:
         """Return what the simulator publishes when it starts: the poses, and time 0."""
@@ -380,6 +412,11 @@ class SupervisorLogic:
     With ``markers_hz > 0`` it also takes every robot's odometry and publishes the fleet's
     markers (``/fleet/markers``): the boundary of G, built once, and each robot's virtual
     point, safety disc, headings and stage.
+
+    The fleet status lists, besides the stages, the robots in a stall and the neighbours each
+    robot's last status reported stale. A robot the simulator reset (``/fleet/events``) is no
+    longer where its stage was decided: Algorithm 1 restarts for it at ``nominal``. So it does
+    for a robot that reports a stage this supervisor never sent it (the supervisor restarted).
     """
 
     def __init__(self, params: Mapping[str, Any], strict: bool = False) -> None:
@@ -395,6 +432,8 @@ class SupervisorLogic:
         self._sent: Dict[str, Tuple[ParameterChange, float]] = {}
         #: Each robot's last reported deadlock state (``none``, ``stalled``, ``detour``).
         self.deadlocks: Dict[str, str] = {name: 'none' for name in self.params['robots']}
+        #: The neighbours each robot's last status reported stale.
+        self.stale: Dict[str, Tuple[str, ...]] = {name: () for name in self.params['robots']}
         #: Statuses rejected so far, by reason.
         self.rejected: Counter = Counter()
         #: Where the node reports what it rejects; a transport sets its logger here.
@@ -406,9 +445,10 @@ class SupervisorLogic:
         self._boundary = supervisor_boundary(self.params) if self.markers_on else None
 
     def subscriptions(self) -> Dict[str, Handler]:
-        """Return every robot's status topic, and its odometry when markers are on."""
+        """Return every robot's status topic, the simulator's events, and odometry for markers."""
         subs: Dict[str, Handler] = {status_topic(name): self.status_callback
                                     for name in self.params['robots']}
+        subs[EVENTS_TOPIC] = self.events_callback
         if self.markers_on:
             subs.update({odom_topic(name): self._odom_callback(name)
                          for name in self.params['robots']})
@@ -445,6 +485,7 @@ class SupervisorLogic:
             _count(self.rejected, invalid, self.log)
             return []
         self.deadlocks[msg.robot] = msg.deadlock
+        self.stale[msg.robot] = tuple(n for n in msg.stale_neighbours if n in self.deadlocks)
         if msg.qp_status != 'stopped':
             self.phi_terms[msg.robot] = msg.phi_term
         if msg.stage != self.algorithm.stage(msg.robot):
@@ -452,8 +493,20 @@ class SupervisorLogic:
         if msg.qp_status == 'stopped' and msg.reason:
             return []
         switch = self.algorithm.report(msg.robot, msg.stage, msg.upsilon, msg.lie_norm, now)
-        if switch is None:
-            return []
+        return [] if switch is None else self._send(switch, now)
+
+    def events_callback(self, msg: FleetEvents, now: float) -> List[Publication]:
+        """Restart Algorithm 1, at ``nominal``, for each robot the simulator reset."""
+        out: List[Publication] = []
+        for robot in msg.reset:
+            if robot not in self.deadlocks:
+                _count(self.rejected, f'reset of unknown robot {robot[:40]!r}', self.log)
+                continue
+            self.log(f'{robot} was reset: Algorithm 1 restarts at nominal')
+            out += self._send(self.algorithm.restart(robot, now), now)
+        return out
+
+    def _send(self, switch: Any, now: float) -> List[Publication]:
         self.switches.append(switch)
         change = ParameterChange(now, tuple(switch.parameters().items()),
                                  controller_fqn(switch.robot))
@@ -473,7 +526,11 @@ class SupervisorLogic:
 
     def _resend(self, robot: str, now: float) -> List[Publication]:
         sent = self._sent.get(robot)
-        if sent is None or now - sent[1] < self.params['switch_retry']:
+        if sent is None:
+            self.log(f'{robot} reports a stage this supervisor never sent: Algorithm 1 '
+                     f'restarts at nominal')
+            return self._send(self.algorithm.restart(robot, now), now)
+        if now - sent[1] < self.params['switch_retry']:
             return []
         change = ParameterChange(now, sent[0].values, sent[0].node)
         self._sent[robot] = (change, now)
@@ -483,8 +540,9 @@ class SupervisorLogic:
         """Publish every robot's stage."""
         stages = tuple((r, self.algorithm.stage(r)) for r in self.params['robots'])
         stalled = tuple(r for r, state in self.deadlocks.items() if state != 'none')
+        stale = tuple((r, n) for r, names in self.stale.items() for n in names)
         return [(FLEET_STATUS_TOPIC, FleetStatus(now, stages, self.algorithm.all_converged,
-                                                 stalled))]
+                                                 stalled, stale))]
 
     def markers_callback(self, now: float) -> List[Publication]:
         """Publish the markers of G and of every robot heard from (none when markers are off)."""

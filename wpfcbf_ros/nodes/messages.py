@@ -32,6 +32,7 @@ __all__ = [
     'MarkerArray',
     'Odometry',
     'ParameterChange',
+    'PoseReset',
     'Velocity',
 ]
 
@@ -97,6 +98,8 @@ class FleetEvents:
     wall_violations: Tuple[str, ...]
     timed_out: Tuple[str, ...]
     min_pair_distance: float
+    #: Robots the simulator has just set to a new pose (a reset on ``/unicycle_sim/set_pose``).
+    reset: Tuple[str, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -107,6 +110,25 @@ class FleetStatus:
     stages: Tuple[Tuple[str, str], ...]
     all_converged: bool
     stalled: Tuple[str, ...] = ()
+    #: (robot, neighbour) pairs: the neighbours each robot's last status reported stale.
+    stale_neighbours: Tuple[Tuple[str, str], ...] = ()
+
+
+@dataclass(frozen=True)
+class PoseReset:
+    """
+    Set ``robot``'s pose in the simulator (m, rad), at rest.
+
+    ``quaternion_norm`` is as in :class:`Odometry`: the simulator refuses a pose read from a
+    zero or non-unit quaternion.
+    """
+
+    stamp: float
+    robot: str
+    x: float
+    y: float
+    phi: float
+    quaternion_norm: float = field(default=1.0, compare=False)
 
 
 @dataclass(frozen=True)

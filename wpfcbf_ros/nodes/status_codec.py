@@ -97,7 +97,8 @@ def events_to_pairs(events: FleetEvents) -> Pairs:
     return [('collisions', ' '.join(f'{a}-{b}' for a, b in events.collisions)),
             ('wall_violations', ' '.join(events.wall_violations)),
             ('timed_out', ' '.join(events.timed_out)),
-            ('min_pair_distance', repr(float(events.min_pair_distance)))]
+            ('min_pair_distance', repr(float(events.min_pair_distance))),
+            ('reset', ' '.join(events.reset))]
 
 
 def events_from_pairs(pairs: Sequence[Tuple[str, str]], stamp: float) -> FleetEvents:
@@ -107,7 +108,8 @@ def events_from_pairs(pairs: Sequence[Tuple[str, str]], stamp: float) -> FleetEv
     Raises
     ------
     ValueError
-        A key is missing or a value does not parse; the message names it.
+        A key is missing or a value does not parse; the message names it. Events without
+        ``reset`` (an older simulator) reset no robot.
 
     """
     values: Dict[str, str] = dict(pairs)
@@ -117,15 +119,24 @@ def events_from_pairs(pairs: Sequence[Tuple[str, str]], stamp: float) -> FleetEv
             raise ValueError(f'collisions {values["collisions"]!r}: expected a-b pairs')
         return FleetEvents(stamp, collisions, tuple(values['wall_violations'].split()),
                            tuple(values['timed_out'].split()),
-                           float(values['min_pair_distance']))
+                           float(values['min_pair_distance']),
+                           tuple(values.get('reset', '').split()))
     except KeyError as exc:
         raise ValueError(f'fleet events without key {exc.args[0]!r}') from exc
 
 
+_FLEET_KEYS = ('all_converged', 'stalled', 'stale_neighbours')
+
+
 def fleet_status_to_pairs(status: FleetStatus) -> Pairs:
-    """Return every robot's stage, and whether all converged, as (key, value) strings."""
+    """
+    Return every robot's stage, whether all converged, and who is stalled or stale.
+
+    ``stale_neighbours`` lists ``robot:neighbour`` pairs (``:`` is in no ROS name).
+    """
     return [*status.stages, ('all_converged', str(status.all_converged).lower()),
-            ('stalled', ' '.join(status.stalled))]
+            ('stalled', ' '.join(status.stalled)),
+            ('stale_neighbours', ' '.join(f'{r}:{n}' for r, n in status.stale_neighbours))]
 
 
 def fleet_status_from_pairs(pairs: Sequence[Tuple[str, str]], stamp: float) -> FleetStatus:
@@ -135,15 +146,21 @@ def fleet_status_from_pairs(pairs: Sequence[Tuple[str, str]], stamp: float) -> F
     Raises
     ------
     ValueError
-        ``all_converged`` is missing or not ``true``/``false``.
+        ``all_converged`` is missing or not ``true``/``false``, or a stale pair is not
+        ``robot:neighbour``.
 
     """
     values: Dict[str, str] = dict(pairs)
     flag = values.get('all_converged')
     if flag not in ('true', 'false'):
         raise ValueError(f'fleet status: expected all_converged true or false, got {flag!r}')
-    stages = tuple((k, v) for k, v in pairs if k not in ('all_converged', 'stalled'))
-    return FleetStatus(stamp, stages, flag == 'true', tuple(values.get('stalled', '').split()))
+    stale = tuple(tuple(pair.split(':')) for pair in values.get('stale_neighbours', '').split())
+    if any(len(pair) != 2 for pair in stale):
+        raise ValueError(f'fleet status: stale_neighbours {values["stale_neighbours"]!r}: '
+                         f'expected robot:neighbour pairs')
+    stages = tuple((k, v) for k, v in pairs if k not in _FLEET_KEYS)
+    return FleetStatus(stamp, stages, flag == 'true', tuple(values.get('stalled', '').split()),
+                       stale)
 
 
 def status_diagnostic(status: ControllerStatus) -> Diagnostic:
@@ -158,6 +175,8 @@ def events_diagnostic(events: FleetEvents) -> Diagnostic:
     bad = bool(events.collisions or events.wall_violations)
     text = (f'collisions: {list(events.collisions)}, wall violations: '
             f'{list(events.wall_violations)}, timed out: {list(events.timed_out)}')
+    if events.reset:
+        text += f', reset: {list(events.reset)}'
     return Diagnostic('wpfcbf/unicycle_sim', text, ERROR if bad else WARN,
                       events_to_pairs(events))
 

@@ -19,6 +19,7 @@ __all__ = [
     'EVENTS_TOPIC',
     'FLEET_STATUS_TOPIC',
     'MARKERS_TOPIC',
+    'RESET_TOPIC',
     'cmd_vel_topic',
     'controller_fqn',
     'odom_topic',
@@ -34,6 +35,8 @@ EVENTS_TOPIC = '/fleet/events'
 FLEET_STATUS_TOPIC = '/fleet/status'
 #: The supervisor's markers of G and the robots (visualization_msgs/MarkerArray, frame odom).
 MARKERS_TOPIC = '/fleet/markers'
+#: Poses to set in the simulator (nav_msgs/Odometry, child frame ``<robot>/base_link``).
+RESET_TOPIC = '/unicycle_sim/set_pose'
 
 
 def controller_fqn(robot: str) -> str:

@@ -24,11 +24,11 @@ import math
 from typing import Any, Callable, Tuple
 
 from wpfcbf_ros.core.angles import quaternion_from_yaw, yaw_from_quaternion
-from wpfcbf_ros.nodes.messages import Marker, MARKER_KINDS, Odometry, Velocity
+from wpfcbf_ros.nodes.messages import Marker, MARKER_KINDS, Odometry, PoseReset, Velocity
 
-__all__ = ['ODOM_FRAME', 'base_frame', 'fill_marker', 'fill_odometry', 'fill_twist',
-           'read_marker', 'read_odometry', 'read_velocity', 'seconds_to_stamp',
-           'stamp_to_seconds']
+__all__ = ['ODOM_FRAME', 'base_frame', 'fill_marker', 'fill_odometry', 'fill_pose_reset',
+           'fill_twist', 'read_marker', 'read_odometry', 'read_pose_reset', 'read_velocity',
+           'seconds_to_stamp', 'stamp_to_seconds']
 
 _KIND_NAMES = {code: name for name, code in MARKER_KINDS.items()}
 
@@ -79,6 +79,27 @@ def read_odometry(msg: Any) -> Odometry:
                     yaw_from_quaternion(q.x, q.y, q.z, q.w), msg.twist.twist.linear.x,
                     msg.twist.twist.angular.z, math.sqrt(q.x * q.x + q.y * q.y + q.z * q.z +
                                                          q.w * q.w))
+
+
+def fill_pose_reset(msg: Any, reset: PoseReset) -> Any:
+    """Fill a nav_msgs/Odometry with a pose to set: child ``<robot>/base_link``, at rest."""
+    return fill_odometry(msg, Odometry(reset.stamp, reset.x, reset.y, reset.phi), reset.robot)
+
+
+def read_pose_reset(msg: Any) -> PoseReset:
+    """
+    Return the pose to set of a nav_msgs/Odometry on ``/unicycle_sim/set_pose``.
+
+    The robot is named by ``child_frame_id`` (``<robot>/base_link``); any other child frame is
+    passed on whole as the robot's name, for the simulator to refuse as unknown. Like
+    :func:`read_odometry`, it never raises.
+    """
+    child = str(msg.child_frame_id)
+    suffix = base_frame('')
+    robot = child[:-len(suffix)] if child.endswith(suffix) and len(child) > len(suffix) \
+        else child
+    odom = read_odometry(msg)
+    return PoseReset(odom.stamp, robot, odom.x, odom.y, odom.phi, odom.quaternion_norm)
 
 
 def fill_twist(twist: Any, cmd: Velocity) -> Any:

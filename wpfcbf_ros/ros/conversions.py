@@ -21,14 +21,16 @@ from nav_msgs.msg import Odometry as OdometryMsg
 from visualization_msgs.msg import Marker as MarkerMsg, MarkerArray as MarkerArrayMsg
 
 from wpfcbf_ros.core.angles import quaternion_from_yaw
-from wpfcbf_ros.nodes.messages import MarkerArray, Odometry, Velocity
+from wpfcbf_ros.nodes.messages import MarkerArray, Odometry, PoseReset, Velocity
 from wpfcbf_ros.nodes.status_codec import Diagnostic
-from wpfcbf_ros.nodes.wire import (base_frame, fill_marker, fill_odometry, fill_twist,
-                                   ODOM_FRAME, read_odometry, read_velocity, seconds_to_stamp)
+from wpfcbf_ros.nodes.wire import (base_frame, fill_marker, fill_odometry, fill_pose_reset,
+                                   fill_twist, ODOM_FRAME, read_odometry, read_pose_reset,
+                                   read_velocity, seconds_to_stamp)
 
 
-__all__ = ['diagnostic', 'marker_array_msg', 'odometry_from_msg', 'odometry_msg', 'stamp_msg',
-           'transform_msg', 'twist_msg', 'velocity_from_msg']
+__all__ = ['diagnostic', 'marker_array_msg', 'odometry_from_msg', 'odometry_msg',
+           'pose_reset_from_msg', 'pose_reset_msg', 'stamp_msg', 'transform_msg', 'twist_msg',
+           'velocity_from_msg']
 
 
 def stamp_msg(seconds: float) -> Time:
@@ -60,6 +62,18 @@ def transform_msg(odom: Odometry, robot: str, stamp: Time) -> TransformStamped:
 def odometry_from_msg(msg: OdometryMsg) -> Odometry:
     """Planar pose and velocity of nav_msgs/Odometry, stamped by its header (SPEC §8)."""
     return read_odometry(msg)
+
+
+def pose_reset_msg(reset: PoseReset, stamp: Time) -> OdometryMsg:
+    """Return the nav_msgs/Odometry that sets a robot's pose on ``/unicycle_sim/set_pose``."""
+    msg = fill_pose_reset(OdometryMsg(), reset)
+    msg.header.stamp = stamp
+    return msg
+
+
+def pose_reset_from_msg(msg: OdometryMsg) -> PoseReset:
+    """Return the pose to set of a nav_msgs/Odometry (robot named by ``child_frame_id``)."""
+    return read_pose_reset(msg)
 
 
 def twist_msg(cmd: Velocity, stamped: bool, stamp: Time, robot: str):

@@ -15,7 +15,8 @@
 """
 ``ros2 run wpfcbf_ros supervisor``: Algorithm 1 over the fleet, a shell over SupervisorLogic.
 
-Reads every ``/<robot>/fcbf_status``; a stage switch is sent to ``/<robot>/controller``
+Reads every ``/<robot>/fcbf_status``, and ``/fleet/events`` for the robots the simulator reset
+(Algorithm 1 restarts for them); a stage switch is sent to ``/<robot>/controller``
 through ``AsyncParameterClient.set_parameters_atomically`` (``stage``, ``barrier.mu1``,
 ``barrier.mu2`` all together or not at all), retried until the controller answers. With
 ``switch_transport: topic`` it is published on
@@ -26,7 +27,7 @@ and, from every ``/<robot>/odom`` (sensor-data QoS), ``/fleet/markers``
 With ``shutdown_on_converged`` the node exits (code 0) once every robot has converged.
 """
 
-from typing import Any, Dict, Optional, Sequence
+from typing import Any, Dict, List, Optional, Sequence
 
 from diagnostic_msgs.msg import DiagnosticStatus
 from nav_msgs.msg import Odometry
@@ -38,11 +39,12 @@ from rclpy.qos import qos_profile_sensor_data
 from rclpy.task import Future
 from visualization_msgs.msg import MarkerArray
 
-from wpfcbf_ros.nodes.logic import SupervisorLogic
+from wpfcbf_ros.nodes.logic import Publication, SupervisorLogic
 from wpfcbf_ros.nodes.messages import FleetStatus, ParameterChange
-from wpfcbf_ros.nodes.status_codec import fleet_status_diagnostic, status_from_pairs
-from wpfcbf_ros.nodes.topics import (controller_fqn, FLEET_STATUS_TOPIC, MARKERS_TOPIC,
-                                     odom_topic, parameter_topic, status_topic)
+from wpfcbf_ros.nodes.status_codec import (events_from_pairs, fleet_status_diagnostic,
+                                           status_from_pairs)
+from wpfcbf_ros.nodes.topics import (controller_fqn, EVENTS_TOPIC, FLEET_STATUS_TOPIC,
+                                     MARKERS_TOPIC, odom_topic, parameter_topic, status_topic)
 from wpfcbf_ros.params.schema import SUPERVISOR
 from wpfcbf_ros.ros.conversions import diagnostic, marker_array_msg, odometry_from_msg
 from wpfcbf_ros.ros.parameters import validation_callback
@@ -58,6 +60,7 @@ class SupervisorNode(Node):
         super().__init__('supervisor', **kwargs)
         self.logic = build_logic(self, SUPERVISOR,
                                  lambda values: SupervisorLogic(values, strict=True), ros_args)
+        self.logic.log = self.get_logger().warning
         self.add_on_set_parameters_callback(validation_callback(fixed_parameters('supervisor')))
         params = self.logic.params
         self.by_topic = params['switch_transport'] == 'topic'
@@ -73,6 +76,8 @@ class SupervisorNode(Node):
         self.status_subscriptions = [
             self.create_subscription(DiagnosticStatus, status_topic(r), self.status_callback, 10)
             for r in params['robots']]
+        self.events_subscription = self.create_subscription(DiagnosticStatus, EVENTS_TOPIC,
+                                                            self.events_callback, 10)
         self.markers_publisher = self.odom_subscriptions = self.markers_timer = None
         if self.logic.markers_on:
             self.markers_publisher = self.create_publisher(MarkerArray, MARKERS_TOPIC, 10)
@@ -115,7 +120,20 @@ class SupervisorNode(Node):
             self.get_logger().warning(f'ignored a status from {msg.name}: {exc}',
                                       throttle_duration_sec=5.0)
             return
-        for topic, change in self.logic.status_callback(status, self.now()):
+        self.dispatch(self.logic.status_callback(status, self.now()))
+
+    def events_callback(self, msg: DiagnosticStatus) -> None:
+        """Restart Algorithm 1 for the robots the simulator reset; queue their switches."""
+        try:
+            events = events_from_pairs([(kv.key, kv.value) for kv in msg.values], self.now())
+        except ValueError as exc:
+            self.get_logger().warning(f'ignored fleet events: {exc}', throttle_duration_sec=5.0)
+            return
+        self.dispatch(self.logic.events_callback(events, self.now()))
+
+    def dispatch(self, switches: List[Publication]) -> None:
+        """Send the logic's stage switches, on the request topic or the parameter services."""
+        for topic, change in switches:
             robot = topic.strip('/').split('/')[0]
             self.get_logger().info(f'{robot}: switch to {dict(change.values)["stage"]}')
             if self.by_topic:

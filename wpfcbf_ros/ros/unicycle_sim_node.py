@@ -20,6 +20,9 @@ steady clock, publishes each ``/<robot>/odom`` stamped with simulated time, the 
 ``/clock`` (rosgraph_msgs/Clock) for nodes with ``use_sim_time``, the TF
 ``odom -> <robot>/base_link`` where tf2_ros is installed, and collisions, wall violations and
 command timeouts on ``/fleet/events`` (diagnostic_msgs/DiagnosticStatus) and in the log.
+A nav_msgs/Odometry on ``/unicycle_sim/set_pose`` (child frame ``<robot>/base_link``) puts that
+robot at its pose, at rest, if it is valid (see SimulatorLogic); the reset is announced on
+``/fleet/events``.
 """
 
 from typing import Any, List, Sequence
@@ -33,10 +36,11 @@ from rosgraph_msgs.msg import Clock as ClockMsg
 from wpfcbf_ros.nodes.logic import Publication, SimulatorLogic
 from wpfcbf_ros.nodes.messages import Clock, FleetEvents, Odometry
 from wpfcbf_ros.nodes.status_codec import ERROR, events_diagnostic
-from wpfcbf_ros.nodes.topics import CLOCK_TOPIC, cmd_vel_topic, EVENTS_TOPIC, odom_topic
+from wpfcbf_ros.nodes.topics import (CLOCK_TOPIC, cmd_vel_topic, EVENTS_TOPIC, odom_topic,
+                                     RESET_TOPIC)
 from wpfcbf_ros.params.schema import SIMULATOR
-from wpfcbf_ros.ros.conversions import (diagnostic, odometry_msg, stamp_msg, transform_msg,
-                                        velocity_from_msg)
+from wpfcbf_ros.ros.conversions import (diagnostic, odometry_msg, pose_reset_from_msg,
+                                        stamp_msg, transform_msg, velocity_from_msg)
 from wpfcbf_ros.ros.parameters import validation_callback
 from wpfcbf_ros.ros.shell import (build_logic, EndpointTypeCheck, fixed_parameters, run,
                                   steady_timer)
@@ -75,6 +79,8 @@ class UnicycleSimNode(Node):
             self.create_subscription(twist_type, cmd_vel_topic(n),
                                      self._command(handlers[cmd_vel_topic(n)]), 10)
             for n in names]
+        self.reset_subscription = self.create_subscription(
+            OdometryMsg, RESET_TOPIC, self.set_pose_callback, 10)
         self.type_checks = [
             EndpointTypeCheck(self, cmd_vel_topic(n), f'geometry_msgs/msg/{twist_type.__name__}',
                               'publishers', 'set cmd_vel_stamped the same on the simulator and '
@@ -91,6 +97,11 @@ class UnicycleSimNode(Node):
         def callback(msg) -> None:
             handler(velocity_from_msg(msg, 0.0), 0.0)
         return callback
+
+    def set_pose_callback(self, msg: OdometryMsg) -> None:
+        """Hand a pose reset to the logic; publish the reset it announces."""
+        reset = self.logic.subscriptions()[RESET_TOPIC]
+        self.publish(reset(pose_reset_from_msg(msg), self.logic.fleet.time))
 
     def check_callback(self) -> None:
         """Look for command publishers of another message type."""
