@@ -118,6 +118,62 @@ def test_dropped_and_delayed_odometry_stop_the_robot_safely(tmp_path):
     assert_all_gone(run.pids)
 
 
+class FleetStatusListener:
+    """Keeps the stale pairs of every /fleet/status, and robot_1's stale neighbours."""
+
+    def __init__(self):
+        self.listed, self.reported = set(), set()
+
+    def subscriptions(self):
+        return {'/fleet/status': self.fleet_callback, '/robot_1/fcbf_status': self.callback}
+
+    def timers(self):
+        return []
+
+    def fleet_callback(self, msg, now):
+        self.listed.update(msg.stale_neighbours)
+        return []
+
+    def callback(self, msg, now):
+        self.reported.update(msg.stale_neighbours)
+        return []
+
+
+def params_with(tmp_path: Path, **controller) -> Path:
+    """Return the case study's parameter file with controller values added to /**/controller."""
+    text = default_params_file().read_text()
+    lines = ''.join(f'    {k}: {v}\n' for k, v in controller.items())
+    path = tmp_path / 'params.yaml'
+    path.write_text(text.replace('/**/controller:\n  ros__parameters:\n',
+                                 '/**/controller:\n  ros__parameters:\n' + lines, 1))
+    return path
+
+
+@pytest.mark.parametrize('action', ['stop', 'keep'])
+def test_a_neighbour_whose_odometry_one_reader_loses_drives_on_and_is_not_hit(tmp_path, action):
+    """
+    robot_1's controller receives none of robot_2's odometry from 3 to 9 s, while robot_2,
+    whose own controller hears it, drives on: robot_1 avoids robot_2's grown disc, and past
+    neighbour_timeout stops (stop) or keeps the disc growing (keep).
+    """
+    listener = FleetStatusListener()
+    params = params_with(tmp_path, neighbour_timeout_action=action)
+    run = launcher.run_fleet_dds(params, tmp_path / 'logs', 60.0, loopback=True,
+                                 faults={'robot_1': ['in:drop:/robot_2/odom:3:9']},
+                                 listeners=[listener])
+    moving = [v for t, _, _, v in run.observer.tracks['robot_2'] if 3.5 < t < 9.0]
+    assert sum(v != 0.0 for v in moving) > 60              # robot_2 drove on
+    assert ('robot_2',) == tuple(sorted(listener.reported))
+    assert ('robot_1', 'robot_2') in listener.listed        # the supervisor lists it
+    rows = [r for r in run.observer.rows if r[1] == 'robot_1' and 4.5 < r[0] < 9.0]
+    stopped = [r for r in rows if r[9] == 'stopped']
+    assert (len(stopped) > 30) == (action == 'stop')
+    assert run.observer.collisions == 0 and run.observer.wall_violations == 0
+    assert run.outcome.min_pair_distance >= COLLISION
+    assert all(r.converged for r in run.outcome.robots)
+    assert_all_gone(run.pids)
+
+
 def _children_of(launcher_pid):
     """Pids whose environment names ``launcher_pid`` as their launcher (Linux /proc)."""
     found = []

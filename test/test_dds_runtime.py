@@ -23,6 +23,7 @@ import os
 import sys
 import time
 
+import numpy as np
 import pytest
 
 from dds_support import require
@@ -147,10 +148,56 @@ def test_a_message_that_does_not_decode_is_logged_and_dropped(domain):
     assert 'all_converged' in logged[0]
 
 
+def test_receiving_side_faults_drop_and_delay_at_that_reader_only(domain):
+    talker, listener, other = Talker(), Listener(), Listener()
+    plan = faults.FaultPlan.parse(['in:drop:/t/cmd_vel:0.6:0.9',
+                                   'in:delay:/t/cmd_vel:1.0:1.4:0.25'])
+    a = runtime.DdsNode(talker, participant.open_participant(loopback=True))
+    b = runtime.DdsNode(listener, participant.open_participant(loopback=True), faults=plan)
+    c = runtime.DdsNode(other, participant.open_participant(loopback=True))
+    end = time.monotonic() + 2.0
+    while time.monotonic() < end:
+        for node in (a, b, c):
+            node.spin_once(0.003)
+    # The windows are on the reader's clock, which is what ``now`` is; a lag (receipt minus
+    # the talker's send time) carries the offset between the two clocks, taken on time.
+    assert [t for t in talker.ticks if 0.6 <= t < 0.9]
+    assert listener.heard and not any(0.6 <= now < 0.9 for now, _ in listener.heard)
+    lags = np.array([now - msg.omega for now, msg in listener.heard])
+    offset = np.median(lags[lags < np.median(lags) + 0.1])
+    late = [now for now, lag in zip([n for n, _ in listener.heard], lags, strict=True)
+            if lag - offset > 0.2]
+    assert len(late) >= 15 and all(1.2 <= now < 1.7 for now in late)
+    # The publisher and every other reader are untouched.
+    heard = [msg.omega for _, msg in other.heard]
+    assert sum(0.6 <= t < 0.9 for t in heard) >= 10
+    other_lags = np.array([now - msg.omega for now, msg in other.heard])
+    assert np.sum(other_lags - np.median(other_lags) > 0.2) < 5
+
+
+@pytest.mark.parametrize('rule, side', [('in:drop:/t/odom:1:2', 'receives'),
+                                        ('out:delay:/t/cmd_vel:1:2:0.1', 'publishes'),
+                                        ('drop:/t/cmd_vel:1:2', 'publishes')])
+def test_a_fault_on_a_topic_the_node_does_not_have_there_is_refused(domain, rule, side):
+    with pytest.raises(ValueError, match=f'this node {side} no /t/'):
+        runtime.DdsNode(Listener(), participant.open_participant(loopback=True),
+                        faults=faults.FaultPlan.parse([rule]))
+
+
+def test_the_side_of_a_rule_is_parsed_and_defaults_to_out():
+    assert faults.parse_fault('drop:/a:1:2').side == 'out'
+    assert faults.parse_fault('out:drop:/a:1:2') == faults.parse_fault('drop:/a:1:2')
+    rule = faults.parse_fault('in:delay:/a:1:2:0.5')
+    assert (rule.side, rule.kind, rule.topic, rule.delay) == ('in', 'delay', '/a', 0.5)
+    plan = faults.FaultPlan((rule,))
+    assert plan.delay('/a', 1.5, 'in') == 0.5 and plan.delay('/a', 1.5, 'out') == 0.0
+
+
 @pytest.mark.parametrize('rule, match', [
     ('lose:/a:1:2', 'expected drop'), ('drop:/a:1', 'takes 3 fields'),
     ('drop:a:1:2', 'absolute'), ('drop:/a:x:2', 'numbers'), ('delay:/a:2:1:0.1', 'START < END'),
-    ('delay:/a:1:2:0', 'SECONDS > 0'),
+    ('delay:/a:1:2:0', 'SECONDS > 0'), ('in:lose:/a:1:2', 'after in: or out:'),
+    ('in:out:drop:/a:1:2', 'expected drop'), ('in:drop:/a:1', 'takes 3 fields'),
 ])
 def test_bad_fault_rules_are_refused_by_name(rule, match):
     with pytest.raises(ValueError, match=match):
