@@ -152,9 +152,10 @@ def params_with(tmp_path: Path, **controller) -> Path:
 @pytest.mark.parametrize('action', ['stop', 'keep'])
 def test_a_neighbour_whose_odometry_one_reader_loses_drives_on_and_is_not_hit(tmp_path, action):
     """
-    robot_1's controller receives none of robot_2's odometry from 3 to 9 s, while robot_2,
-    whose own controller hears it, drives on: robot_1 avoids robot_2's grown disc, and past
-    neighbour_timeout stops (stop) or keeps the disc growing (keep).
+    Lose robot_2's odometry at robot_1's controller only, from 3 to 9 s.
+
+    robot_2, whose own controller hears it, drives on: robot_1 avoids robot_2's grown disc,
+    and past neighbour_timeout stops (stop) or keeps the disc growing (keep).
     """
     listener = FleetStatusListener()
     params = params_with(tmp_path, neighbour_timeout_action=action)

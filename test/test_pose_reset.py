@@ -13,8 +13,9 @@
 # limitations under the License.
 
 """
-Pose resets in the simulator, and what the supervisor makes of resets, restarts and stale
-neighbours, in the node logic (the in-process transport).
+Pose resets in the simulator, and the supervisor's resets, restarts and stale neighbours.
+
+In the node logic, and through the in-process transport.
 """
 
 import math

@@ -13,8 +13,9 @@
 # limitations under the License.
 
 """
-``wpfcbf soak``: its seeded schedule, its reset poses, how it judges a fault, and (CI) two
-minutes of it over DDS on loopback.
+``wpfcbf soak``: its schedule, its reset poses, how it judges a fault, and two minutes of it.
+
+The two minutes (CI) run over DDS on loopback.
 """
 
 import itertools

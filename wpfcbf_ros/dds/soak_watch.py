@@ -169,7 +169,7 @@ class RssSampler:
 
     def growth(self, pid: int) -> Dict[str, float]:
         """
-        Return a process's RSS after warm-up and at its last sample, and the growth (MiB).
+        Return how a process's RSS grew from warm-up to its last sample (MiB), with both.
 
         ``growth_mib`` is None when the process did not live past its warm-up.
         """
