@@ -22,6 +22,7 @@ drops; the samples go through CDR and back first, as they would over the wire.
 import math
 
 from hypothesis import given, HealthCheck, settings, strategies as st
+import numpy as np
 
 from dds_support import require
 
@@ -31,9 +32,9 @@ participant = require('wpfcbf_ros.dds.participant')
 ros = require('wpfcbf_ros.dds.ros_types')
 runtime = require('wpfcbf_ros.dds.runtime')
 
-from wpfcbf_ros.nodes import ControllerLogic  # noqa: E402
+from wpfcbf_ros.nodes import ControllerLogic, SimulatorLogic  # noqa: E402
 from wpfcbf_ros.nodes.topics import (CLOCK_TOPIC, EVENTS_TOPIC, FLEET_STATUS_TOPIC,  # noqa: E402
-                                     odom_topic, parameter_topic, status_topic)
+                                     odom_topic, parameter_topic, RESET_TOPIC, status_topic)
 
 FUZZ = settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 ANY_FLOAT = st.floats(allow_nan=True, allow_infinity=True)
@@ -96,7 +97,9 @@ SAMPLES = st.one_of(
     st.tuples(st.just(EVENTS_TOPIC), DIAGNOSTIC),
     st.tuples(st.just(FLEET_STATUS_TOPIC), DIAGNOSTIC),
     st.tuples(st.just(parameter_topic('r')), EVENT),
-    st.tuples(st.just(CLOCK_TOPIC), st.builds(ros.Clock, time_msg())))
+    st.tuples(st.just(CLOCK_TOPIC), st.builds(ros.Clock, time_msg())),
+    st.tuples(st.just(RESET_TOPIC), odometry_sample(st.one_of(
+        TEXT, st.sampled_from(['robot_1/base_link', 'robot_2/base_link', '/base_link'])))))
 
 
 @FUZZ
@@ -106,7 +109,31 @@ def test_every_decode_returns_a_message_or_raises_value_error(sample, now):
     try:
         channels.channel(topic).decode(over_the_wire(msg), now)
     except ValueError:
-        assert not topic.endswith(('/odom', '/cmd_vel')) and topic != CLOCK_TOPIC
+        assert not topic.endswith(('/odom', '/cmd_vel')) and topic not in (CLOCK_TOPIC,
+                                                                            RESET_TOPIC)
+
+
+@settings(FUZZ, max_examples=60)
+@given(samples=st.lists(odometry_sample(st.sampled_from(
+    ['robot_1/base_link', 'robot_2/base_link', 'robot_3/base_link', '', 'x' * 5000])),
+    max_size=8))
+def test_decoded_resets_move_robots_only_to_valid_poses_or_are_counted(samples):
+    sim = SimulatorLogic({'robots': ['robot_1', 'robot_2'],
+                          'initial_poses': [0.0, 0.0, 0.0, 1.0, 0.0, 0.0]})
+    handler = sim.subscriptions()[RESET_TOPIC]
+    for k, msg in enumerate(samples):
+        before, refused = sim.fleet.poses.copy(), sum(sim.rejected.values())
+        out = handler(channels.channel(RESET_TOPIC).decode(over_the_wire(msg), float(k)),
+                      float(k))
+        moved = np.flatnonzero((sim.fleet.poses != before).any(axis=1))
+        if out:                                   # applied: that robot, announced
+            assert out[0][1].reset[0] in ('robot_1', 'robot_2')
+            assert set(moved) <= {sim.fleet.names.index(out[0][1].reset[0])}
+            assert sum(sim.rejected.values()) == refused
+        else:                                     # refused: counted, nothing moved
+            assert sum(sim.rejected.values()) == refused + 1 and not len(moved)
+        assert np.isfinite(sim.fleet.poses).all()
+        assert not sim.fleet.wall_violations() and not sim.fleet.collisions()[0]
 
 
 @settings(FUZZ, max_examples=40)
