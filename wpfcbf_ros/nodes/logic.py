@@ -478,7 +478,9 @@ class SupervisorLogic:
         Advance the robot's stage machine; publish the switch it causes.
 
         A controller that still reports another stage ``switch_retry`` s after its last switch
-        (the change was lost, or the controller restarted) is sent that switch again.
+        (the change was lost, or the controller restarted) is sent that switch again; one that
+        reports a stage this supervisor never sent it (the supervisor restarted) is restarted
+        at ``nominal``.
         """
         invalid = self.invalid_status(msg)
         if invalid:
