@@ -19,6 +19,7 @@ Publications reach another participant, timers keep their grid, injected faults 
 and bad fault rules and domains are refused by name.
 """
 
+import math
 import os
 import sys
 import time
@@ -38,7 +39,8 @@ ros = require('wpfcbf_ros.dds.ros_types')
 runtime = require('wpfcbf_ros.dds.runtime')
 
 from wpfcbf_ros.cli.main import main as wpfcbf  # noqa: E402
-from wpfcbf_ros.nodes.messages import Velocity  # noqa: E402
+from wpfcbf_ros.nodes.logic import SimulatorLogic  # noqa: E402
+from wpfcbf_ros.nodes.messages import PoseReset, Velocity  # noqa: E402
 
 
 class Talker:
@@ -173,6 +175,51 @@ def test_receiving_side_faults_drop_and_delay_at_that_reader_only(domain):
     assert sum(0.6 <= t < 0.9 for t in heard) >= 10
     other_lags = np.array([now - msg.omega for now, msg in other.heard])
     assert np.sum(other_lags - np.median(other_lags) > 0.2) < 5
+
+
+class Resetter:
+    """Publishes pose resets; keeps the simulator's events and robot_1's odometry."""
+
+    def __init__(self):
+        self.events, self.odometry = [], []
+
+    def subscriptions(self):
+        return {'/fleet/events': lambda m, now: self.events.append(m) or [],
+                '/robot_1/odom': lambda m, now: self.odometry.append(m) or []}
+
+    def publications(self):
+        return ['/unicycle_sim/set_pose']
+
+    def timers(self):
+        return []
+
+
+def test_a_pose_reset_over_dds_moves_the_robot_and_a_bad_one_is_counted(domain):
+    sim = SimulatorLogic({'robots': ['robot_1', 'robot_2'],
+                          'initial_poses': [0.5, 0.3, 1.0, -0.5, 0.3, 0.0]})
+    helper = Resetter()
+    a = runtime.DdsNode(sim, participant.open_participant(loopback=True))
+    b = runtime.DdsNode(helper, participant.open_participant(loopback=True))
+    end = time.monotonic() + 10.0
+    while time.monotonic() < end and not (helper.events and len(sim.rejected) == 2):
+        b.publish([('/unicycle_sim/set_pose', PoseReset(0.0, 'robot_7', 0.0, 0.0, 0.0)),
+                   ('/unicycle_sim/set_pose', PoseReset(0.0, 'robot_1', 0.0, math.inf, 0.0)),
+                   ('/unicycle_sim/set_pose', PoseReset(0.0, 'robot_1', 0.2, -0.4, 2.5))])
+        for _ in range(5):
+            a.spin_once(0.01)
+            b.spin_once(0.01)
+    assert any(e.reset == ('robot_1',) for e in helper.events)
+    assert sim.fleet.pose(0) == pytest.approx((0.2, -0.4, 2.5))
+    assert sorted(sim.rejected) == ["pose reset refused: robot_1: a non-finite pose",
+                                    "pose reset refused: unknown robot 'robot_7'"]
+    end = time.monotonic() + 5.0
+    while time.monotonic() < end and not (helper.odometry and
+                                          helper.odometry[-1].x == pytest.approx(0.2)):
+        a.spin_once(0.01)
+        b.spin_once(0.01)
+    assert (helper.odometry[-1].x, helper.odometry[-1].y) == pytest.approx((0.2, -0.4))
+    a.close()
+    b.close()
 
 
 @pytest.mark.parametrize('rule, side', [('in:drop:/t/odom:1:2', 'receives'),
