@@ -19,10 +19,12 @@ Publications reach another participant, timers keep their grid, injected faults 
 and bad fault rules and domains are refused by name.
 """
 
+import math
 import os
 import sys
 import time
 
+import numpy as np
 import pytest
 
 from dds_support import require
@@ -37,7 +39,8 @@ ros = require('wpfcbf_ros.dds.ros_types')
 runtime = require('wpfcbf_ros.dds.runtime')
 
 from wpfcbf_ros.cli.main import main as wpfcbf  # noqa: E402
-from wpfcbf_ros.nodes.messages import Velocity  # noqa: E402
+from wpfcbf_ros.nodes.logic import SimulatorLogic  # noqa: E402
+from wpfcbf_ros.nodes.messages import PoseReset, Velocity  # noqa: E402
 
 
 class Talker:
@@ -147,10 +150,101 @@ def test_a_message_that_does_not_decode_is_logged_and_dropped(domain):
     assert 'all_converged' in logged[0]
 
 
+def test_receiving_side_faults_drop_and_delay_at_that_reader_only(domain):
+    talker, listener, other = Talker(), Listener(), Listener()
+    plan = faults.FaultPlan.parse(['in:drop:/t/cmd_vel:0.6:0.9',
+                                   'in:delay:/t/cmd_vel:1.0:1.4:0.25'])
+    a = runtime.DdsNode(talker, participant.open_participant(loopback=True))
+    b = runtime.DdsNode(listener, participant.open_participant(loopback=True), faults=plan)
+    c = runtime.DdsNode(other, participant.open_participant(loopback=True))
+    end = time.monotonic() + 2.0
+    while time.monotonic() < end:
+        for node in (a, b, c):
+            node.spin_once(0.003)
+    # The windows are on the reader's clock, which is what ``now`` is; a lag (receipt minus
+    # the talker's send time) carries the offset between the two clocks, taken on time.
+    assert [t for t in talker.ticks if 0.6 <= t < 0.9]
+    assert listener.heard and not any(0.6 <= now < 0.9 for now, _ in listener.heard)
+    lags = np.array([now - msg.omega for now, msg in listener.heard])
+    offset = np.median(lags[lags < np.median(lags) + 0.1])
+    late = [now for now, lag in zip([n for n, _ in listener.heard], lags, strict=True)
+            if lag - offset > 0.2]
+    assert len(late) >= 15 and all(1.2 <= now < 1.7 for now in late)
+    # The publisher and every other reader are untouched.
+    heard = [msg.omega for _, msg in other.heard]
+    assert sum(0.6 <= t < 0.9 for t in heard) >= 10
+    other_lags = np.array([now - msg.omega for now, msg in other.heard])
+    assert np.sum(other_lags - np.median(other_lags) > 0.2) < 5
+
+
+class Resetter:
+    """Publishes pose resets; keeps the simulator's events and robot_1's odometry."""
+
+    def __init__(self):
+        self.events, self.odometry = [], []
+
+    def subscriptions(self):
+        return {'/fleet/events': lambda m, now: self.events.append(m) or [],
+                '/robot_1/odom': lambda m, now: self.odometry.append(m) or []}
+
+    def publications(self):
+        return ['/unicycle_sim/set_pose']
+
+    def timers(self):
+        return []
+
+
+def test_a_pose_reset_over_dds_moves_the_robot_and_a_bad_one_is_counted(domain):
+    sim = SimulatorLogic({'robots': ['robot_1', 'robot_2'],
+                          'initial_poses': [0.5, 0.3, 1.0, -0.5, 0.3, 0.0]})
+    helper = Resetter()
+    a = runtime.DdsNode(sim, participant.open_participant(loopback=True))
+    b = runtime.DdsNode(helper, participant.open_participant(loopback=True))
+    end = time.monotonic() + 10.0
+    while time.monotonic() < end and not (helper.events and len(sim.rejected) == 2):
+        b.publish([('/unicycle_sim/set_pose', PoseReset(0.0, 'robot_7', 0.0, 0.0, 0.0)),
+                   ('/unicycle_sim/set_pose', PoseReset(0.0, 'robot_1', 0.0, math.inf, 0.0)),
+                   ('/unicycle_sim/set_pose', PoseReset(0.0, 'robot_1', 0.2, -0.4, 2.5))])
+        for _ in range(5):
+            a.spin_once(0.01)
+            b.spin_once(0.01)
+    assert any(e.reset == ('robot_1',) for e in helper.events)
+    assert sim.fleet.pose(0) == pytest.approx((0.2, -0.4, 2.5))
+    assert sorted(sim.rejected) == ["pose reset refused: robot_1: a non-finite pose",
+                                    "pose reset refused: unknown robot 'robot_7'"]
+    end = time.monotonic() + 5.0
+    while time.monotonic() < end and not (helper.odometry and
+                                          helper.odometry[-1].x == pytest.approx(0.2)):
+        a.spin_once(0.01)
+        b.spin_once(0.01)
+    assert (helper.odometry[-1].x, helper.odometry[-1].y) == pytest.approx((0.2, -0.4))
+    a.close()
+    b.close()
+
+
+@pytest.mark.parametrize('rule, side', [('in:drop:/t/odom:1:2', 'receives'),
+                                        ('out:delay:/t/cmd_vel:1:2:0.1', 'publishes'),
+                                        ('drop:/t/cmd_vel:1:2', 'publishes')])
+def test_a_fault_on_a_topic_the_node_does_not_have_there_is_refused(domain, rule, side):
+    with pytest.raises(ValueError, match=f'this node {side} no /t/'):
+        runtime.DdsNode(Listener(), participant.open_participant(loopback=True),
+                        faults=faults.FaultPlan.parse([rule]))
+
+
+def test_the_side_of_a_rule_is_parsed_and_defaults_to_out():
+    assert faults.parse_fault('drop:/a:1:2').side == 'out'
+    assert faults.parse_fault('out:drop:/a:1:2') == faults.parse_fault('drop:/a:1:2')
+    rule = faults.parse_fault('in:delay:/a:1:2:0.5')
+    assert (rule.side, rule.kind, rule.topic, rule.delay) == ('in', 'delay', '/a', 0.5)
+    plan = faults.FaultPlan((rule,))
+    assert plan.delay('/a', 1.5, 'in') == 0.5 and plan.delay('/a', 1.5, 'out') == 0.0
+
+
 @pytest.mark.parametrize('rule, match', [
     ('lose:/a:1:2', 'expected drop'), ('drop:/a:1', 'takes 3 fields'),
     ('drop:a:1:2', 'absolute'), ('drop:/a:x:2', 'numbers'), ('delay:/a:2:1:0.1', 'START < END'),
-    ('delay:/a:1:2:0', 'SECONDS > 0'),
+    ('delay:/a:1:2:0', 'SECONDS > 0'), ('in:lose:/a:1:2', 'after in: or out:'),
+    ('in:out:drop:/a:1:2', 'expected drop'), ('in:drop:/a:1', 'takes 3 fields'),
 ])
 def test_bad_fault_rules_are_refused_by_name(rule, match):
     with pytest.raises(ValueError, match=match):
