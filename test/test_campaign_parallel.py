@@ -17,6 +17,7 @@
 import importlib
 import json
 
+import numpy as np
 import pytest
 
 from ament_support import skip_or_fail
@@ -51,6 +52,21 @@ def test_layouts_detail_lists_every_layout_in_order(serial):
     assert all(set(d) == {'index', *DETAIL_FIELDS} for d in detail)
     assert serial['all_converged_rate'] == sum(d['all_converged'] for d in detail) / 3
     assert json.loads(json.dumps(serial)) == serial
+
+
+def test_robots_in_g_and_the_heading_over_the_whole_time_in_g_are_reported(serial):
+    detail = serial['layouts_detail']
+    assert any(d['robots_in_g'] > 0 for d in detail)
+    for d in detail:
+        assert 0 <= d['robots_in_g'] <= SMALL['robots']
+        assert d['all_converged'] == (d['robots_in_g'] == SMALL['robots'])
+        # the whole time in G includes the end, and Prop. 2 bounds every step in G
+        assert d['worst_heading_ratio'] - 1e-12 <= d['worst_heading_ratio_in_g'] <= 1.0
+    counts = [d['robots_in_g'] for d in detail]
+    assert serial['robots_in_g'] == {'min': min(counts), 'median': float(np.median(counts)),
+                                     'max': max(counts)}
+    assert serial['worst_heading_ratio_in_g'] == max(d['worst_heading_ratio_in_g']
+                                                     for d in detail)
 
 
 def test_two_jobs_give_the_same_campaign_as_one(config, serial):

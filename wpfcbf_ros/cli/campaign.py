@@ -32,7 +32,7 @@ __all__ = ['add_arguments', 'main']
 
 #: Columns of the printed table and of ``sweep.csv``, after the swept parameters.
 SUMMARY_COLUMNS = ('layouts', 'arrived', 'median_s', 'p95_s', 'max_s', 'collisions', 'walls',
-                   'heading/bound')
+                   'heading/bound', 'in_G_min/median', 'heading/bound_in_G')
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -59,13 +59,15 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def _row(name_values: Dict[str, Any], summary: Dict[str, Any], layouts: int) -> List[str]:
     t = summary['converge_time']
+    in_g = summary['robots_in_g']
 
     def fmt(value: Optional[float]) -> str:
         return '-' if value is None else f'{value:.1f}'
     return [*(str(v) for v in name_values.values()), str(layouts),
             f'{summary["all_converged_rate"]:.0%}', fmt(t['median']), fmt(t['p95']),
             fmt(t['max']), str(summary['collisions']), str(summary['wall_violations']),
-            f'{summary["worst_heading_ratio"]:.3f}']
+            f'{summary["worst_heading_ratio"]:.3f}',
+            f'{in_g["min"]}/{in_g["median"]:g}', f'{summary["worst_heading_ratio_in_g"]:.3f}']
 
 
 def _print_table(header: List[str], rows: List[List[str]]) -> None:

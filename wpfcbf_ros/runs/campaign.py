@@ -39,6 +39,7 @@ from wpfcbf_ros.fleet.algorithm1 import Algorithm1, resolve_mu_safe
 from wpfcbf_ros.fleet.batch import FleetController
 from wpfcbf_ros.runs.config import FleetConfig
 from wpfcbf_ros.runs.executors import run_tasks
+from wpfcbf_ros.runs.in_g import InGRecord
 from wpfcbf_ros.fleet.simulator import UnicycleFleet
 from wpfcbf_ros.params.schema import SIMULATOR
 from wpfcbf_ros.params.validate import validate_parameters
@@ -87,6 +88,8 @@ class LayoutResult:
     sim_time: float
     stalls: int
     detours: int
+    robots_in_g: int
+    worst_heading_ratio_in_g: float
 
 
 def run_layout(poses: np.ndarray, config: FleetConfig, duration: float) -> LayoutResult:
@@ -101,10 +104,12 @@ def run_layout(poses: np.ndarray, config: FleetConfig, duration: float) -> Layou
     sup = config.supervisor
     algorithm = Algorithm1(names, sup['mu_large'], resolve_mu_safe(sup), sup['deadlock.delta'])
     weights = np.array([algorithm.weights('nominal')] * len(names))
+    record = InGRecord(len(names), sup['barrier.sigma3'], sup['barrier.p'])
     collisions = walls = stalls = detours = 0
     arrived = False
     while True:
         result = ctl.compute(sim.poses, weights[:, 0], weights[:, 1])
+        record.update(result.upsilon, sim.poses[:, 2], result.phi_term, weights[:, 1])
         stalls += int(np.count_nonzero(result.deadlock == 1))
         detours += int(np.count_nonzero(result.deadlock == 2))
         for i, name in enumerate(names):
@@ -125,12 +130,12 @@ def run_layout(poses: np.ndarray, config: FleetConfig, duration: float) -> Layou
     errors = np.abs(wrap_angle(sim.poses[:, 2] - result.phi_term))
     ratio = float(np.max(errors[inside] / bounds[inside], initial=0.0))
     return LayoutResult(arrived, sim.time if arrived else None, collisions, walls, ratio,
-                        sim.time, stalls, detours)
+                        sim.time, stalls, detours, record.robots_in_g, record.worst_ratio)
 
 
 #: The per-layout fields of ``campaign.json`` (``layouts_detail``), besides ``index``.
 DETAIL_FIELDS = ('all_converged', 'converge_time', 'collisions', 'wall_violations',
-                 'worst_heading_ratio', 'sim_time')
+                 'worst_heading_ratio', 'sim_time', 'robots_in_g', 'worst_heading_ratio_in_g')
 
 
 def with_resolution(config: FleetConfig, resolution: bool) -> FleetConfig:
@@ -158,6 +163,13 @@ def run_layout_task(task: LayoutTask) -> LayoutResult:
     return run_layout(poses, task.config, task.duration)
 
 
+def _in_g_summary(counts: Sequence[int]) -> Dict[str, Optional[float]]:
+    if not counts:
+        return {'min': None, 'median': None, 'max': None}
+    return {'min': int(min(counts)), 'median': float(np.median(counts)),
+            'max': int(max(counts))}
+
+
 def summarise(results: Sequence[LayoutResult]) -> Dict[str, Any]:
     """Return the fleet-level figures of layouts' results and each layout's, by index."""
     times = [r.converge_time for r in results if r.all_converged]
@@ -170,6 +182,9 @@ def summarise(results: Sequence[LayoutResult]) -> Dict[str, Any]:
         'collisions': sum(r.collisions for r in results),
         'wall_violations': sum(r.wall_violations for r in results),
         'worst_heading_ratio': max((r.worst_heading_ratio for r in results), default=0.0),
+        'worst_heading_ratio_in_g': max((r.worst_heading_ratio_in_g for r in results),
+                                        default=0.0),
+        'robots_in_g': _in_g_summary([r.robots_in_g for r in results]),
         'converge_time': summary,
         'layouts_detail': [{'index': k, **{f: getattr(r, f) for f in DETAIL_FIELDS}}
                            for k, r in enumerate(results)],
