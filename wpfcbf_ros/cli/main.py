@@ -18,7 +18,7 @@ import argparse
 import sys
 from typing import List, Optional
 
-from wpfcbf_ros.cli import bench, campaign, case_study, fleet, node, report, robotarium
+from wpfcbf_ros.cli import bench, campaign, case_study, fleet, node, report, robotarium, size_g
 from wpfcbf_ros.errors import BagError, ParameterError
 from wpfcbf_ros.optional import MissingDependencyError
 
@@ -33,6 +33,7 @@ SUBCOMMANDS = (
     ('fleet', fleet, 'run a fleet, one process per node over DDS'),
     ('robotarium', robotarium, 'export a Robotarium submission folder, or run one in rps'),
     ('report', report, 'metrics, trajectories and figures from a rosbag2 bag'),
+    ('size-g', size_g, 'propose sigma1, sigma2 (and the arena) for G to hold N robots'),
 )
 
 

@@ -16,7 +16,9 @@
 Campaigns: many random layouts run headless, to measure how often a whole fleet arrives.
 
 Layouts follow the deadlock issue: the virtual point of every robot with Omega between 1.4 and 4,
-at least 0.3 m from the polar centre and 0.15 m inside the walls, robots at least 0.3 m apart,
+for the case study's |kappa| = 1.22 (for another kappa the band scales with |kappa|, so that
+Omega / |kappa| keeps the same range for G and for every similar, larger G), at least 0.3 m from
+the polar centre and 0.15 m inside the walls, robots at least 0.3 m apart,
 random headings; layout ``k`` of seed ``s`` is drawn from ``numpy.random.default_rng([s, k])``.
 Each layout runs the fleet-scale controller, the simulator and Algorithm 1 with a control step
 at every simulator step. The fleet *arrives* when every robot is in G at the same instant
@@ -48,6 +50,8 @@ __all__ = ['DETAIL_FIELDS', 'LayoutResult', 'LayoutTask', 'random_layout', 'run_
            'run_layout', 'run_layout_task', 'summarise', 'with_resolution']
 
 OMEGA_RANGE = (1.4, 4.0)
+#: The |kappa| that OMEGA_RANGE is written for; the band is scaled by |kappa| / LAYOUT_KAPPA.
+LAYOUT_KAPPA = 1.22
 MIN_SEPARATION = 0.3
 CENTRE_CLEARANCE = 0.3
 WALL_CLEARANCE = 0.15
@@ -60,6 +64,8 @@ def random_layout(rng: np.random.Generator, robots: int, controller: Mapping[str
     l = controller['nid.l']  # noqa: E741
     xmin, xmax, ymin, ymax = controller['arena.bounds']
     centre = np.array(barrier.polar_centre)
+    band = barrier.abs_kappa / LAYOUT_KAPPA
+    lowest, highest = OMEGA_RANGE[0] * band, OMEGA_RANGE[1] * band
     poses: List[np.ndarray] = []
     for _ in range(attempts):
         pose = np.array([rng.uniform(xmin + WALL_CLEARANCE, xmax - WALL_CLEARANCE),
@@ -67,7 +73,7 @@ def random_layout(rng: np.random.Generator, robots: int, controller: Mapping[str
                          rng.uniform(-math.pi, math.pi)])
         r = pose[:2] + l * np.array([math.cos(pose[2]), math.sin(pose[2])])
         if np.hypot(*(r - centre)) < CENTRE_CLEARANCE or not \
-                OMEGA_RANGE[0] <= float(barrier.omega(r[0], r[1])) <= OMEGA_RANGE[1]:
+                lowest <= float(barrier.omega(r[0], r[1])) <= highest:
             continue
         if all(np.hypot(*(pose[:2] - q[:2])) >= MIN_SEPARATION for q in poses):
             poses.append(pose)
