@@ -161,6 +161,7 @@ def test_a_fleet_beyond_capacity_is_warned_of_with_the_numbers():
     assert capacity_warning(barrier, 0.2, 0.05, 6) == ''
     text = capacity_warning(barrier, 0.2, 0.05, 10)
     assert text.startswith('10 robots exceed') and '3.27 m' in text and 'barrier.sigma1' in text
+    assert text.endswith('wpfcbf size-g --robots 10 proposes them')
     bigger = WeightedPolarBarrier(kappa=1.22, sigma1=1.4, sigma2=0.2, sigma3=math.pi / 20, p=4)
     assert fleet_capacity(bigger, 0.2, 0.05).reliable_size > fleet_capacity(
         barrier, 0.2, 0.05).reliable_size

@@ -323,4 +323,5 @@ def capacity_warning(barrier: WeightedPolarBarrier, safety_distance: float, l: f
             f'{cap.boundary_bound} virtual points {safety_distance:g} m apart on it and about '
             f'{cap.packing_bound} inside); random fleets this large often stall before all '
             f'arrive. A larger G holds more: raise barrier.sigma1 (its length, about 2 sigma1) '
-            f'or barrier.sigma2 (its thickness, 2 sigma2); barrier.kappa only bends it')
+            f'or barrier.sigma2 (its thickness, 2 sigma2); barrier.kappa only bends it. '
+            f'wpfcbf size-g --robots {robots} proposes them')
