@@ -182,12 +182,13 @@ def propose_g(robots: int, kappa: float, sigma1: float, sigma2: float, sigma3: f
     rounded up to 1e-3. With kappa kept, eps1 becomes the smaller of its value and
     :data:`EPS1_ROOM` of the room D has left, and D must still reach ``safety_distance`` beyond
     G (``eps1 sigma2 >= safety_distance``, so that robots waiting behind the parked ones are in
-    D). With ``scale_kappa``, kappa, eps1 and eps2 are divided by ``s``. The boundary's smallest
-    radius of curvature must stay above ``l``, or the heading target turns faster along it than
-    the virtual point can follow. A G already large
-    enough is returned unchanged (``s = 1``). The arena grows, outwards to a multiple of
-    :data:`ARENA_STEP`, until G's box fits with ``clearance`` on every side (default: the room
-    the input arena leaves round the input G). ``sampling`` is passed to :func:`describe_g`.
+    D; or as far as the input's D reached, if that was less). With ``scale_kappa``, kappa, eps1
+    and eps2 are divided by ``s``. The boundary's smallest radius of curvature must stay above
+    ``l``, or the heading target turns faster along it than the virtual point can follow. A G
+    already large enough is returned unchanged (``s = 1``). The arena grows, outwards to a
+    multiple of :data:`ARENA_STEP`, until G's box fits with ``clearance`` on every side
+    (default: the room the input arena leaves round the input G). ``sampling`` is passed to
+    :func:`describe_g`.
 
     Raises
     ------
@@ -237,15 +238,15 @@ def _scaled_kappa(scale: float, robots: int, kappa: float, sigma1: float, sigma2
 def _kept_kappa(length: float, robots: int, kappa: float, sigma1: float, sigma2: float,
                 eps1: float, eps2: float, common: Dict) -> GDesign:
     distance = common['safety_distance']
+    reach = min(distance, eps1 * sigma2)
     scale = _kept_kappa_scale(kappa, sigma1, sigma2, common['p'], length)
     while scale is not None:
         s1, s2 = _round_up(scale * sigma1, SIGMA_STEP), _round_up(scale * sigma2, SIGMA_STEP)
         limit = min(math.pi / s1, 1.0 / s2) - abs(kappa)
-        if not limit * EPS1_ROOM * s2 >= distance:
+        width = min(eps1, _round_down(EPS1_ROOM * limit, SIGMA_STEP))
+        if not width * s2 >= reach:
             break
-        design = describe_g(kappa, s1, s2, eps1=min(eps1, _round_down(EPS1_ROOM * limit,
-                                                                      SIGMA_STEP)), eps2=eps2,
-                            **common)
+        design = describe_g(kappa, s1, s2, eps1=width, eps2=eps2, **common)
         if design.capacity.reliable_size >= robots:
             return design
         scale *= 1.001
