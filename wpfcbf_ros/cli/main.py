@@ -18,7 +18,8 @@ import argparse
 import sys
 from typing import List, Optional
 
-from wpfcbf_ros.cli import bench, campaign, case_study, fleet, node, report, robotarium, soak
+from wpfcbf_ros.cli import (bench, campaign, case_study, fleet, node, report, robotarium, size_g,
+                            soak)
 from wpfcbf_ros.errors import BagError, ParameterError
 from wpfcbf_ros.optional import MissingDependencyError
 
@@ -34,6 +35,7 @@ SUBCOMMANDS = (
     ('robotarium', robotarium, 'export a Robotarium submission folder, or run one in rps'),
     ('report', report, 'metrics, trajectories and figures from a rosbag2 bag'),
     ('soak', soak, 'run the DDS fleet through random faults for minutes, and check it'),
+    ('size-g', size_g, 'propose sigma1, sigma2 (and the arena) for G to hold N robots'),
 )
 
 

@@ -16,7 +16,9 @@
 Campaigns: many random layouts run headless, to measure how often a whole fleet arrives.
 
 Layouts follow the deadlock issue: the virtual point of every robot with Omega between 1.4 and 4,
-at least 0.3 m from the polar centre and 0.15 m inside the walls, robots at least 0.3 m apart,
+for the case study's |kappa| = 1.22 (for another kappa the band scales with |kappa|, so that
+Omega / |kappa| keeps the same range for G and for every similar, larger G), at least 0.3 m from
+the polar centre and 0.15 m inside the walls, robots at least 0.3 m apart,
 random headings; layout ``k`` of seed ``s`` is drawn from ``numpy.random.default_rng([s, k])``.
 Each layout runs the fleet-scale controller, the simulator and Algorithm 1 with a control step
 at every simulator step. The fleet *arrives* when every robot is in G at the same instant
@@ -39,6 +41,7 @@ from wpfcbf_ros.fleet.algorithm1 import Algorithm1, resolve_mu_safe
 from wpfcbf_ros.fleet.batch import FleetController
 from wpfcbf_ros.runs.config import FleetConfig
 from wpfcbf_ros.runs.executors import run_tasks
+from wpfcbf_ros.runs.in_g import InGRecord
 from wpfcbf_ros.fleet.simulator import UnicycleFleet
 from wpfcbf_ros.params.schema import SIMULATOR
 from wpfcbf_ros.params.validate import validate_parameters
@@ -47,6 +50,8 @@ __all__ = ['DETAIL_FIELDS', 'LayoutResult', 'LayoutTask', 'random_layout', 'run_
            'run_layout', 'run_layout_task', 'summarise', 'with_resolution']
 
 OMEGA_RANGE = (1.4, 4.0)
+#: The |kappa| that OMEGA_RANGE is written for; the band is scaled by |kappa| / LAYOUT_KAPPA.
+LAYOUT_KAPPA = 1.22
 MIN_SEPARATION = 0.3
 CENTRE_CLEARANCE = 0.3
 WALL_CLEARANCE = 0.15
@@ -59,6 +64,8 @@ def random_layout(rng: np.random.Generator, robots: int, controller: Mapping[str
     l = controller['nid.l']  # noqa: E741
     xmin, xmax, ymin, ymax = controller['arena.bounds']
     centre = np.array(barrier.polar_centre)
+    band = barrier.abs_kappa / LAYOUT_KAPPA
+    lowest, highest = OMEGA_RANGE[0] * band, OMEGA_RANGE[1] * band
     poses: List[np.ndarray] = []
     for _ in range(attempts):
         pose = np.array([rng.uniform(xmin + WALL_CLEARANCE, xmax - WALL_CLEARANCE),
@@ -66,7 +73,7 @@ def random_layout(rng: np.random.Generator, robots: int, controller: Mapping[str
                          rng.uniform(-math.pi, math.pi)])
         r = pose[:2] + l * np.array([math.cos(pose[2]), math.sin(pose[2])])
         if np.hypot(*(r - centre)) < CENTRE_CLEARANCE or not \
-                OMEGA_RANGE[0] <= float(barrier.omega(r[0], r[1])) <= OMEGA_RANGE[1]:
+                lowest <= float(barrier.omega(r[0], r[1])) <= highest:
             continue
         if all(np.hypot(*(pose[:2] - q[:2])) >= MIN_SEPARATION for q in poses):
             poses.append(pose)
@@ -87,6 +94,8 @@ class LayoutResult:
     sim_time: float
     stalls: int
     detours: int
+    robots_in_g: int
+    worst_heading_ratio_in_g: float
 
 
 def run_layout(poses: np.ndarray, config: FleetConfig, duration: float) -> LayoutResult:
@@ -101,10 +110,12 @@ def run_layout(poses: np.ndarray, config: FleetConfig, duration: float) -> Layou
     sup = config.supervisor
     algorithm = Algorithm1(names, sup['mu_large'], resolve_mu_safe(sup), sup['deadlock.delta'])
     weights = np.array([algorithm.weights('nominal')] * len(names))
+    record = InGRecord(len(names), sup['barrier.sigma3'], sup['barrier.p'])
     collisions = walls = stalls = detours = 0
     arrived = False
     while True:
         result = ctl.compute(sim.poses, weights[:, 0], weights[:, 1])
+        record.update(result.upsilon, sim.poses[:, 2], result.phi_term, weights[:, 1])
         stalls += int(np.count_nonzero(result.deadlock == 1))
         detours += int(np.count_nonzero(result.deadlock == 2))
         for i, name in enumerate(names):
@@ -125,12 +136,12 @@ def run_layout(poses: np.ndarray, config: FleetConfig, duration: float) -> Layou
     errors = np.abs(wrap_angle(sim.poses[:, 2] - result.phi_term))
     ratio = float(np.max(errors[inside] / bounds[inside], initial=0.0))
     return LayoutResult(arrived, sim.time if arrived else None, collisions, walls, ratio,
-                        sim.time, stalls, detours)
+                        sim.time, stalls, detours, record.robots_in_g, record.worst_ratio)
 
 
 #: The per-layout fields of ``campaign.json`` (``layouts_detail``), besides ``index``.
 DETAIL_FIELDS = ('all_converged', 'converge_time', 'collisions', 'wall_violations',
-                 'worst_heading_ratio', 'sim_time')
+                 'worst_heading_ratio', 'sim_time', 'robots_in_g', 'worst_heading_ratio_in_g')
 
 
 def with_resolution(config: FleetConfig, resolution: bool) -> FleetConfig:
@@ -158,6 +169,13 @@ def run_layout_task(task: LayoutTask) -> LayoutResult:
     return run_layout(poses, task.config, task.duration)
 
 
+def _in_g_summary(counts: Sequence[int]) -> Dict[str, Optional[float]]:
+    if not counts:
+        return {'min': None, 'median': None, 'max': None}
+    return {'min': int(min(counts)), 'median': float(np.median(counts)),
+            'max': int(max(counts))}
+
+
 def summarise(results: Sequence[LayoutResult]) -> Dict[str, Any]:
     """Return the fleet-level figures of layouts' results and each layout's, by index."""
     times = [r.converge_time for r in results if r.all_converged]
@@ -170,6 +188,9 @@ def summarise(results: Sequence[LayoutResult]) -> Dict[str, Any]:
         'collisions': sum(r.collisions for r in results),
         'wall_violations': sum(r.wall_violations for r in results),
         'worst_heading_ratio': max((r.worst_heading_ratio for r in results), default=0.0),
+        'worst_heading_ratio_in_g': max((r.worst_heading_ratio_in_g for r in results),
+                                        default=0.0),
+        'robots_in_g': _in_g_summary([r.robots_in_g for r in results]),
         'converge_time': summary,
         'layouts_detail': [{'index': k, **{f: getattr(r, f) for f in DETAIL_FIELDS}}
                            for k, r in enumerate(results)],
