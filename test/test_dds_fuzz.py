@@ -109,8 +109,8 @@ def test_every_decode_returns_a_message_or_raises_value_error(sample, now):
     try:
         channels.channel(topic).decode(over_the_wire(msg), now)
     except ValueError:
-        assert not topic.endswith(('/odom', '/cmd_vel')) and topic not in (CLOCK_TOPIC,
-                                                                            RESET_TOPIC)
+        assert not topic.endswith(('/odom', '/cmd_vel'))
+        assert topic not in (CLOCK_TOPIC, RESET_TOPIC)
 
 
 @settings(FUZZ, max_examples=60)

@@ -173,8 +173,10 @@ def test_status_codec_round_trip():
         status_from_pairs([(k, v) for k, v in status_to_pairs(status) if k != 'upsilon'], 0.0)
     events = dict(events_to_pairs(FleetEvents(0.0, (('a', 'b'),), ('c',), (), 0.1)))
     assert events['collisions'] == 'a-b' and events['wall_violations'] == 'c'
-    fleet = dict(fleet_status_to_pairs(FleetStatus(0.0, (('a', 'converged'),), True, ('b',))))
-    assert fleet == {'a': 'converged', 'all_converged': 'true', 'stalled': 'b'}
+    fleet = dict(fleet_status_to_pairs(FleetStatus(0.0, (('a', 'converged'),), True, ('b',),
+                                                   (('b', 'a'),))))
+    assert fleet == {'a': 'converged', 'all_converged': 'true', 'stalled': 'b',
+                     'stale_neighbours': 'b:a'}
 
 
 def test_read_only_parameters_cannot_change_at_run_time():
