@@ -51,13 +51,14 @@ import numpy as np
 
 from wpfcbf_ros.control.exact2d import min_tracking_soft_2d_batch
 
-__all__ = ['DETOUR', 'INTO_BLOCKER', 'NONE', 'STALLED', 'STATES', 'StallDetector',
+__all__ = ['DETOUR', 'HOLD', 'INTO_BLOCKER', 'NONE', 'STALLED', 'STATES', 'StallDetector',
            'activation_reach', 'choose_senses', 'detour_commands', 'detour_direction',
            'detour_velocity', 'detour_weight']
 
-NONE, STALLED, DETOUR = 0, 1, 2
-#: Names of the deadlock states, by code.
-STATES = ('none', 'stalled', 'detour')
+NONE, STALLED, DETOUR, HOLD = 0, 1, 2, 3
+#: Names of the deadlock states, by code; ``hold``: not yet admitted into G
+#: (``deadlock.admission: supervisor``, :mod:`~wpfcbf_ros.control.holding`).
+STATES = ('none', 'stalled', 'detour', 'hold')
 
 
 class StallDetector:

@@ -190,6 +190,11 @@ class WeightedPolarBarrier:
         grad_b = np.stack((-k * gy, k * gx), axis=-1) / (self.sigma1 * radius**2)[..., None]
         return a, b, grad_a, grad_b
 
+    def polar_coordinates(self, rx: ArrayLike, ry: ArrayLike) -> Tuple[np.ndarray, np.ndarray]:
+        """Return ``(a, b)``, the normalised radial and angular terms at r (SPEC §1)."""
+        a, b, _, _ = self._polar_terms(rx, ry)
+        return a, b
+
     def _heading_term(self, phi: ArrayLike, phi_term: ArrayLike) -> np.ndarray:
         phi = np.asarray(phi, dtype=float)
         phi_term = np.asarray(phi_term, dtype=float)

@@ -26,18 +26,20 @@ fleets, benchmarks and campaigns; the ROS nodes stay decentralised.
 
 from dataclasses import dataclass
 import math
-from typing import Any, Mapping, Optional
+from typing import Any, Mapping, Optional, Tuple
 
 import numpy as np
 from scipy.spatial import cKDTree
 
 from wpfcbf_ros.control.controller import barrier_from_parameters
 from wpfcbf_ros.control.deadlock import (activation_reach, choose_senses, DETOUR,
-                                         detour_commands, STATES, StallDetector)
+                                         detour_commands, HOLD, STATES, StallDetector)
 from wpfcbf_ros.control.exact2d import min_norm_2d_batch, min_penalised_2d_batch
 from wpfcbf_ros.control.exact_qp import ExactQp
+from wpfcbf_ros.control.holding import hold_commands
 from wpfcbf_ros.control.ladder import FCBF_WEIGHT, ROW_TOLERANCE, STATUSES
 from wpfcbf_ros.control.rows import actuator_rows, WALL_NORMALS
+from wpfcbf_ros.core.entry_geometry import EntryGeometry
 from wpfcbf_ros.params.schema import CONTROLLER
 from wpfcbf_ros.params.validate import validate_parameters
 
@@ -126,6 +128,9 @@ class FleetController:
         self._implied_beyond = implied_distance(slope, p['safety.gamma'], p['safety.distance'])
         self._fallback = ExactQp()
         self._detector: Optional[StallDetector] = None
+        #: The holding ring (``deadlock.admission: supervisor``), else None.
+        self.entry = EntryGeometry(self.barrier, p['admission.hold_distance']) \
+            if p['deadlock.admission'] == 'supervisor' else None
 
     def _safety_rows(self, dx: np.ndarray, dy: np.ndarray, squared: np.ndarray,
                      c: np.ndarray, s: np.ndarray):
@@ -183,13 +188,17 @@ class FleetController:
         return g, h, counts, nearest
 
     def compute(self, poses: np.ndarray, mu1: Optional[np.ndarray] = None,
-                mu2: Optional[np.ndarray] = None) -> FleetResult:
+                mu2: Optional[np.ndarray] = None,
+                hold: Optional[Tuple[np.ndarray, np.ndarray, np.ndarray]] = None
+                ) -> FleetResult:
         """
         Solve every robot's QP for poses (N, 3) of robot centres.
 
         ``mu1``, ``mu2`` (N,) are each robot's weights (default: the parameters'). Robots with
         a non-finite pose or a virtual point on the polar centre are ``stopped``; robots with a
-        non-finite pose are not obstacles for the others.
+        non-finite pose are not obstacles for the others. ``hold`` = ``(held (N,), gates (N, 2),
+        senses (N,))`` (``deadlock.admission: supervisor``): the held robots follow the holding
+        rule (:mod:`~wpfcbf_ros.control.holding`; deadlock state ``hold``), the others the FCBF.
         """
         p = self.params
         poses = np.asarray(poses, dtype=float)
@@ -230,13 +239,25 @@ class FleetController:
         full_upsilon = np.zeros(n)
         full_upsilon[ids] = upsilon
         reach = activation_reach(p)
-        deadlock = self._detector.update(full_upsilon, nearest <= reach**2).astype(np.int8)
+        held = np.zeros(n, dtype=bool) if hold is None or self.entry is None else \
+            np.asarray(hold[0], dtype=bool)
+        deadlock = self._detector.update(full_upsilon, (nearest <= reach**2) & ~held
+                                         ).astype(np.int8)
+        self._detector.best[held] = -np.inf       # a fresh window from admission on
+        deadlock[held] = HOLD
         deadlock[~active] = 0
         detour = deadlock[ids] == DETOUR
         u = np.zeros((len(ids), 2))
         ok = np.zeros(len(ids), dtype=bool)
         status = np.full(len(ids), 3, dtype=np.int8)
         slack = np.zeros(len(ids))
+        if held[ids].any():
+            k = np.flatnonzero(held[ids])
+            uk, okk, sk = hold_commands(self.entry, ra[k], pa[k], np.asarray(hold[1])[ids[k]],
+                                        np.asarray(hold[2])[ids[k]],
+                                        nearest[ids[k]] <= reach**2, g[k, 1:], h[k, 1:], p)
+            hit = k[okk]
+            u[hit], ok[hit], slack[hit], status[hit] = uk[okk], True, sk[okk], 0
         if detour.any():
             d = np.flatnonzero(detour)
             grad = self.barrier.omega_gradient(ra[d, 0], ra[d, 1])

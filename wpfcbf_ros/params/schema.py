@@ -122,6 +122,15 @@ ARENA = _table(
 )
 
 #: ROS 2's own parameter, declared by rclpy; the DDS transport honours it too.
+ADMISSION_MODE = ParamSpec('deadlock.admission', 'string', 'off',
+                           'coordinated entry: off, or supervisor (robots hold on a ring '
+                           'outside G until the supervisor admits them)',
+                           choices=('off', 'supervisor'), read_only=True)
+HOLD_DISTANCE = ParamSpec('admission.hold_distance', 'double', 0.25,
+                          'how far outside G the holding ring lies: G with sigma1 and sigma2 '
+                          'grown by this (m)', minimum=0.0, exclusive_minimum=True,
+                          read_only=True)
+
 USE_SIM_TIME = ParamSpec('use_sim_time', 'bool', False,
                          'run on simulated time from /clock (rosgraph_msgs/Clock), published by '
                          'unicycle_sim')
@@ -179,6 +188,11 @@ CONTROLLER = _table(
     ParamSpec('deadlock.detour_weight', 'double', 0.1,
               'weight of the squared distance to the FCBF half-plane during a detour',
               minimum=0.0, exclusive_minimum=True),
+    ADMISSION_MODE,
+    HOLD_DISTANCE,
+    ParamSpec('admission.hold_speed', 'double', 0.15,
+              'speed of a held virtual point round the holding ring (m/s)', minimum=0.0,
+              exclusive_minimum=True),
     ParamSpec('qp.solver', 'string', 'osqp',
               'QP solver: osqp, or exact (active-set enumeration in the two unknowns)',
               choices=('osqp', 'exact')),
@@ -235,6 +249,17 @@ SUPERVISOR = _table(
               exclusive_minimum=True),
     ParamSpec('deadlock.delta', 'double', 1e-3, 'singular-set threshold on |L_g Upsilon|',
               minimum=0.0, exclusive_minimum=True),
+    ADMISSION_MODE,
+    HOLD_DISTANCE,
+    ParamSpec('admission.tolerance', 'double', 0.05,
+              'a held robot within this ring distance of its gate may be admitted (m)',
+              minimum=0.0, exclusive_minimum=True),
+    ParamSpec('admission.separation', 'double', 0.6,
+              'least distance along the boundary of G between the slots of robots entering at '
+              'once (m)', minimum=0.0),
+    ParamSpec('admission.timeout', 'double', 30.0,
+              'with no admission for this long one is forced; a robot entering for longer '
+              'no longer reserves its stretch (s)', minimum=0.0, exclusive_minimum=True),
     ParamSpec('switch_retry', 'double', 1.0, 'resend a stage switch to a controller still '
               'reporting another stage after this long (s)', minimum=0.0, exclusive_minimum=True),
     ParamSpec('switch_transport', 'string', 'service', 'how the rclpy supervisor sends stage '

@@ -35,6 +35,7 @@ import numpy as np
 from wpfcbf_ros.control.controller import barrier_from_parameters
 from wpfcbf_ros.core.angles import wrap_angle
 from wpfcbf_ros.errors import ParameterError
+from wpfcbf_ros.fleet.admission import planner_from_parameters, virtual_points
 from wpfcbf_ros.fleet.algorithm1 import Algorithm1, resolve_mu_safe
 from wpfcbf_ros.fleet.batch import FleetController
 from wpfcbf_ros.runs.config import FleetConfig
@@ -103,11 +104,23 @@ def run_layout(poses: np.ndarray, config: FleetConfig, duration: float) -> Layou
     weights = np.array([algorithm.weights('nominal')] * len(names))
     collisions = walls = stalls = detours = 0
     arrived = False
+    admission = planner_from_parameters(sup)
+    if admission is not None:
+        admission.start(virtual_points(sim.poses, controller_params['nid.l']), sim.time)
+    upsilon = np.full(len(names), -np.inf)
     while True:
-        result = ctl.compute(sim.poses, weights[:, 0], weights[:, 1])
+        hold = None
+        if admission is not None:
+            admission.update(virtual_points(sim.poses, controller_params['nid.l']),
+                             upsilon >= 0.0, sim.time)
+            hold = admission.hold_targets()
+        result = ctl.compute(sim.poses, weights[:, 0], weights[:, 1], hold)
+        upsilon = result.upsilon
         stalls += int(np.count_nonzero(result.deadlock == 1))
         detours += int(np.count_nonzero(result.deadlock == 2))
         for i, name in enumerate(names):
+            if hold is not None and hold[0][i]:
+                continue            # held: not in Algorithm 1 until admitted
             switch = algorithm.report(name, algorithm.stage(name), float(result.upsilon[i]),
                                       float(result.lie_norm[i]), sim.time)
             if switch is not None:

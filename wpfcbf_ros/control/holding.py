@@ -1,0 +1,95 @@
+# Copyright 2026 The wpfcbf_ros authors
+#
+# Licensed under the Apache License, Version 2.0 (the "License");
+# you may not use this file except in compliance with the License.
+# You may obtain a copy of the License at
+#
+#     http://www.apache.org/licenses/LICENSE-2.0
+#
+# Unless required by applicable law or agreed to in writing, software
+# distributed under the License is distributed on an "AS IS" BASIS,
+# WITHOUT WARRANTIES OR CONDITIONS OF ANY KIND, either express or implied.
+# See the License for the specific language governing permissions and
+# limitations under the License.
+
+"""
+The holding rule of coordinated entry: a robot not yet admitted circulates on the holding ring.
+
+A held robot's virtual point tracks a nominal velocity ``v_nom`` of at most
+``admission.hold_speed``, the sum of
+
+- along the ring: ``sense clip(remaining / HOLD_RAMP, -1, 1)`` times the tangent that runs
+  towards growing ring coordinate, ``remaining`` the ring distance to its gate in its sense;
+- across it: ``clip(offset / HOLD_RAMP, -1, 1)`` times the ring's outward normal, ``offset`` the
+  signed distance inside the ring (:meth:`~wpfcbf_ros.core.entry_geometry.EntryGeometry.
+  hold_offset`), plus ``deadlock.outward`` times the normal while a neighbour is within the
+  activation distance (to pass round it, as a detour does);
+
+under the QP ``min |R L (u - u_nom)|^2 + w max(0, b_d - a_d u)^2`` subject to the safety, wall
+and actuator rows, all **hard**. The one soft row is the ring's keep-out barrier
+``h_d = Omega_d(r) - |kappa| >= 0``: ``a_d = grad Omega_d^T R(phi) L``,
+``b_d = -fcbf.gamma h_d``, with ``w = HOLD_WEIGHT / |a_d S^-1|^2`` (scale-free, as the detour's),
+so a held robot stays out of the ring's interior, and so out of G, unless a hard row needs it to
+give way. The FCBF row is not in a held robot's QP at all: the robot is not trying to enter.
+Where the hard rows are infeasible the caller goes down the ordinary ladder.
+"""
+
+from typing import Any, Mapping, Tuple
+
+import numpy as np
+
+from wpfcbf_ros.control.deadlock import detour_velocity, detour_weight
+from wpfcbf_ros.control.exact2d import min_tracking_soft_2d_batch
+from wpfcbf_ros.core.entry_geometry import EntryGeometry
+
+__all__ = ['HOLD_RAMP', 'HOLD_WEIGHT', 'OVERSHOOT', 'hold_commands', 'hold_velocity']
+
+#: Distance (m) over which the nominal speed ramps down to the gate and onto the ring.
+HOLD_RAMP = 0.1
+#: Weight of the keep-out row's squared distance (scale-free, see the module).
+HOLD_WEIGHT = 1.0
+#: A robot less than this (m) past its gate in its sense turns back instead of going round.
+OVERSHOOT = 0.3
+
+
+def hold_velocity(geometry: EntryGeometry, r: np.ndarray, gate: np.ndarray,
+                  sense: np.ndarray, blocked: np.ndarray, speed: float,
+                  outward: float) -> np.ndarray:
+    """Return the nominal velocities (k, 2) of held virtual points r (k, 2) (see the module)."""
+    length = geometry.ring_length
+    remaining = np.mod((geometry.ring_coordinate(gate) - geometry.ring_coordinate(r)) * sense,
+                       length)
+    remaining = np.where(remaining > length - OVERSHOOT, remaining - length, remaining)
+    along = sense * np.clip(remaining / HOLD_RAMP, -1.0, 1.0) * geometry.orientation
+    tangent = geometry.ring_tangent(r)
+    normal = np.stack((tangent[:, 1], -tangent[:, 0]), axis=-1)
+    across = np.clip(geometry.hold_offset(r) / HOLD_RAMP, -1.0, 1.0) + \
+        np.where(blocked, outward, 0.0)
+    velocity = along[:, None] * tangent + across[:, None] * normal
+    size = np.hypot(velocity[:, 0], velocity[:, 1])
+    return speed * velocity / np.maximum(size, 1.0)[:, None]
+
+
+def hold_commands(geometry: EntryGeometry, r: np.ndarray, phi: np.ndarray, gate: np.ndarray,
+                  sense: np.ndarray, blocked: np.ndarray, g: np.ndarray, h: np.ndarray,
+                  params: Mapping[str, Any]) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """
+    Solve the holding QP of ``k`` held robots (the per-robot controller passes ``k = 1``).
+
+    ``r`` (k, 2) virtual points, ``phi`` (k,) headings, ``gate`` (k, 2) and ``sense`` (k,) from
+    the supervisor, ``blocked`` (k,) whether a neighbour is within the activation distance,
+    ``g`` (k, m, 2) and ``h`` (k, m) the hard rows (safety, walls, actuators). Returns the
+    commands (k, 2), whether the hard rows were feasible (k,) and the keep-out row's slack (k,).
+    """
+    l = params['nid.l']  # noqa: E741
+    nominal = detour_velocity(hold_velocity(geometry, r, gate, sense, blocked,
+                                            params['admission.hold_speed'],
+                                            params['deadlock.outward']), phi, l, 1.0)
+    ring = geometry.ring
+    grad = ring.omega_gradient(r[:, 0], r[:, 1])
+    c, s = np.cos(phi), np.sin(phi)
+    a = np.stack((grad[:, 0] * c + grad[:, 1] * s, l * (grad[:, 1] * c - grad[:, 0] * s)), -1)
+    b = -params['fcbf.gamma'] * (ring.omega(r[:, 0], r[:, 1]) - ring.abs_kappa)
+    u, ok = min_tracking_soft_2d_batch(a, b, detour_weight(a, HOLD_WEIGHT, l), g, h, nominal,
+                                       omega_scale=l)
+    return u, ok, np.maximum(0.0, b - np.einsum('nd,nd->n', a, u))
