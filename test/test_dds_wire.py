@@ -34,8 +34,8 @@ ros = require('wpfcbf_ros.dds.ros_types')
 channels = require('wpfcbf_ros.dds.channels')
 
 from wpfcbf_ros.nodes.messages import (  # noqa: E402
-    Clock, ControllerStatus, FleetEvents, FleetStatus, Marker, MarkerArray, Odometry,
-    ParameterChange, Velocity)
+    Admission, Clock, ControllerStatus, FleetEvents, FleetStatus, Marker, MarkerArray,
+    Odometry, ParameterChange, Velocity)
 
 STORE = typesys.get_typestore(typesys.Stores.ROS2_JAZZY)
 TYPES = [ros.Time, ros.Header, ros.Point, ros.Quaternion, ros.Pose, ros.PoseWithCovariance,
@@ -145,6 +145,7 @@ LOGIC_MESSAGES = [
                            ('deadlock.resolution', False), ('barrier.p', 4)),
                      '/robot_1/controller')),
     ('/clock', Clock(12.5)),
+    ('/robot_1/admission', Admission(7.0, 'robot_1', False, 0.1234567890123, -0.45, -1.0)),
 ]
 
 

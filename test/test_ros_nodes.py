@@ -296,3 +296,43 @@ def test_supervisor_can_switch_stages_over_the_request_topic(executor):
     values = {p.name: Parameter.from_parameter_msg(p).value
               for p in requests[0].changed_parameters}
     assert requests[0].node == '/robot_1/controller' and values['stage'] == 'converged'
+
+
+def test_coordinated_entry_over_rclpy_the_supervisor_admits_and_the_controller_holds(executor):
+    robots = ['robot_1', 'robot_2']
+    admission = Parameter('deadlock.admission', value='supervisor')
+    add(executor, SupervisorNode(parameter_overrides=[
+        Parameter('robots', value=robots), admission]))
+    controller = add(executor, ControllerNode(namespace='robot_1', parameter_overrides=[
+        admission, Parameter('qp.solver', value='exact')]))
+    helper = add(executor, rclpy.create_node('helper'))
+    words, statuses = [], []
+    helper.create_subscription(DiagnosticStatus, '/robot_1/admission', words.append, 10)
+    helper.create_subscription(DiagnosticStatus, '/robot_1/fcbf_status', statuses.append, 10)
+    odom = {r: helper.create_publisher(Odometry, f'/{r}/odom', 10) for r in robots}
+    # robot_1 on the ring above G's top, robot_2 1.6 m round G from it: both at their gates
+    places = {'robot_1': (-0.05, 0.452), 'robot_2': (-0.05, -0.452)}
+
+    def publish(names):
+        for robot in names:
+            msg = Odometry()
+            msg.header.stamp = helper.get_clock().now().to_msg()
+            msg.pose.pose.position.x, msg.pose.pose.position.y = places[robot]
+            msg.pose.pose.orientation.w = 1.0
+            odom[robot].publish(msg)
+
+    def holding():          # robot_2 not heard from: no plan, robot_1 holds
+        publish(['robot_1'])
+        return bool(statuses) and any(kv.key == 'deadlock' and kv.value == 'hold'
+                                      for kv in statuses[-1].values)
+
+    def admitted():
+        publish(robots)
+        return controller.logic.admission is not None and controller.logic.admission.admitted
+    assert spin_until(executor, holding)
+    assert not words
+    assert spin_until(executor, admitted)
+    values = {kv.key: kv.value for kv in words[-1].values}
+    assert values['robot'] == 'robot_1' and values['admitted'] == 'true'
+    assert spin_until(executor, lambda: publish(['robot_1']) or any(
+        kv.key == 'deadlock' and kv.value != 'hold' for kv in statuses[-1].values))

@@ -24,9 +24,11 @@ import numpy as np
 from wpfcbf_ros.control.deadlock import (activation_reach, choose_senses, DETOUR,
                                          detour_commands, STATES, StallDetector)
 from wpfcbf_ros.control.exact_qp import ExactQp, stack_rows
+from wpfcbf_ros.control.holding import hold_commands
 from wpfcbf_ros.control.ladder import QpSolution, ROW_TOLERANCE
 from wpfcbf_ros.control.rows import actuator_rows, fcbf_row, nid_matrix, safety_rows, wall_rows
 from wpfcbf_ros.core.barrier import WeightedPolarBarrier
+from wpfcbf_ros.core.entry_geometry import EntryGeometry
 from wpfcbf_ros.params.schema import CONTROLLER
 from wpfcbf_ros.params.validate import validate_parameters
 
@@ -49,7 +51,8 @@ class ControlResult:
     lie_norm : float
         ``|L_g Upsilon|`` (Algorithm 1's deadlock test).
     slack : float
-        Relaxation of the FCBF row (0 unless ``fcbf_relaxed`` or worse).
+        Relaxation of the FCBF row (0 unless ``fcbf_relaxed`` or worse); for a held robot
+        (``deadlock == 'hold'``), of the holding ring's keep-out row.
     phi_term : float
         Target heading used (rad).
     safety_slack : float
@@ -61,8 +64,9 @@ class ControlResult:
     reason : str
         Why the robot is stopped, or what was ignored; empty otherwise.
     deadlock : str
-        ``none``, ``stalled`` (a multi-robot stall detected) or ``detour`` (being resolved;
-        :mod:`~wpfcbf_ros.control.deadlock`).
+        ``none``, ``stalled`` (a multi-robot stall detected), ``detour`` (being resolved;
+        :mod:`~wpfcbf_ros.control.deadlock`) or ``hold`` (not yet admitted into G;
+        :mod:`~wpfcbf_ros.control.holding`).
 
     """
 
@@ -150,6 +154,8 @@ class FcbfController:
             self._qp = ExactQp() if p['qp.solver'] == 'exact' else \
                 _osqp_backend(len(p['neighbours']))
         self._barrier = barrier_from_parameters(p)
+        self._entry = EntryGeometry(self._barrier, p['admission.hold_distance']) \
+            if p['deadlock.admission'] == 'supervisor' else None
         self._actuators = actuator_rows(p['actuator.model'], p['actuator.max_linear_speed'],
                                         p['actuator.base_length'],
                                         p['actuator.max_angular_speed'])
@@ -157,7 +163,8 @@ class FcbfController:
 
     def compute(self, pose: Sequence[float], neighbours: Iterable[Sequence[float]] = (),
                 phi_term: Optional[float] = None,
-                growth: Optional[Sequence[float]] = None) -> ControlResult:
+                growth: Optional[Sequence[float]] = None,
+                hold: Optional[Sequence[float]] = None) -> ControlResult:
         """
         Solve one control step.
 
@@ -172,6 +179,10 @@ class FcbfController:
         growth : sequence of float, optional
             Per neighbour, how much its safety distance grows (m): a stale pose's reachable
             set. Without it (or with zeros) the rows are exactly those of fresh poses.
+        hold : (gate_x, gate_y, sense), optional
+            With ``deadlock.admission: supervisor``, the robot is not admitted into G yet: it
+            follows the holding rule towards this gate (:mod:`~wpfcbf_ros.control.holding`)
+            instead of the FCBF. Ignored with ``deadlock.admission: off``.
 
         Returns
         -------
@@ -205,6 +216,11 @@ class FcbfController:
         rows = self._rows(lie, upsilon, r, phi, diff, squared, grown)
         near = squared <= activation_reach(p) ** 2
         blocked = bool(near.any())
+        if hold is not None and self._entry is not None:
+            self._detector.best[0] = -np.inf      # a fresh window from admission on
+            solution = self._hold(rows, r, phi, hold, blocked) or self._qp.solve(*rows)
+            return self._result(solution, upsilon, lie, float(phi_term), len(squared), ignored,
+                                start, 'hold')
         state = self._detector.update_one(upsilon, blocked)
         solution = self._detour(rows, r, phi, np.array([blocked]), diff[near], squared[near]) \
             if state == DETOUR else None
@@ -229,6 +245,18 @@ class FcbfController:
             return None
         status = 'fcbf_relaxed' if slack[0] > ROW_TOLERANCE else 'optimal'
         return QpSolution(u[0], status, float(slack[0]), 0.0, 0)
+
+    def _hold(self, rows, r: np.ndarray, phi: float, hold: Sequence[float],
+              blocked: bool) -> Optional[QpSolution]:
+        """One holding step (:mod:`~wpfcbf_ros.control.holding`); None if its hard rows fail."""
+        g, h = stack_rows(*rows[1:])
+        u, ok, slack = hold_commands(self._entry, r[None], np.array([phi]),
+                                     np.array([hold[:2]], dtype=float),
+                                     np.array([hold[2]], dtype=float), np.array([blocked]),
+                                     g[None], h[None], self._params)
+        if not ok[0]:
+            return None
+        return QpSolution(u[0], 'optimal', float(slack[0]), 0.0, 0)
 
     def _rows(self, lie, upsilon, r, phi, diff, squared, growth=None):
         """FCBF, safety, wall and actuator rows of one step (the QP's arguments)."""

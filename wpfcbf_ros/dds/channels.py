@@ -29,7 +29,8 @@ from cyclonedds.util import duration
 from wpfcbf_ros.dds import ros_types as ros
 from wpfcbf_ros.nodes.messages import (Clock, MarkerArray, Odometry, ParameterChange,
                                        Velocity)
-from wpfcbf_ros.nodes.status_codec import (Diagnostic, events_diagnostic, events_from_pairs,
+from wpfcbf_ros.nodes.status_codec import (admission_diagnostic, admission_from_pairs,
+                                           Diagnostic, events_diagnostic, events_from_pairs,
                                            fleet_status_diagnostic, fleet_status_from_pairs,
                                            status_diagnostic, status_from_pairs)
 from wpfcbf_ros.nodes.topics import (CLOCK_TOPIC, controller_fqn, EVENTS_TOPIC,
@@ -211,6 +212,10 @@ def channel(topic: str, cmd_vel_stamped: bool = False) -> Channel:
         return Channel(ros.DiagnosticStatus, reliable_qos(),
                        lambda s: _diagnostic(status_diagnostic(s)),
                        lambda m, now: status_from_pairs(_pairs(m), now))
+    if name == 'admission':
+        return Channel(ros.DiagnosticStatus, reliable_qos(),
+                       lambda a: _diagnostic(admission_diagnostic(a)),
+                       lambda m, now: admission_from_pairs(_pairs(m), now))
     if name == 'controller/parameter_requests':
         return Channel(ros.ParameterEvent, reliable_qos(),
                        lambda c: parameter_event(c, robot), _parameter_change)

@@ -26,19 +26,22 @@ from dataclasses import dataclass
 import math
 from typing import Any, Callable, Dict, List, Mapping, Optional, Tuple
 
+import numpy as np
+
 from wpfcbf_ros.control.controller import barrier_from_parameters, FcbfController
 from wpfcbf_ros.control.deadlock import STATES as DEADLOCK_STATES
 from wpfcbf_ros.control.rows import virtual_point_speed
 from wpfcbf_ros.core.analysis import capacity_warning
 from wpfcbf_ros.errors import ParameterError
+from wpfcbf_ros.fleet.admission import planner_from_parameters, virtual_points
 from wpfcbf_ros.fleet.algorithm1 import Algorithm1, resolve_mu_safe
 from wpfcbf_ros.fleet.simulator import StepReport, UnicycleFleet
 from wpfcbf_ros.nodes.markers import fleet_markers, supervisor_boundary
-from wpfcbf_ros.nodes.messages import (Clock, ControllerStatus, FleetEvents, FleetStatus,
-                                       Odometry, ParameterChange, Velocity)
-from wpfcbf_ros.nodes.topics import (CLOCK_TOPIC, cmd_vel_topic, controller_fqn, EVENTS_TOPIC,
-                                     FLEET_STATUS_TOPIC, MARKERS_TOPIC, odom_topic,
-                                     parameter_topic, status_topic)
+from wpfcbf_ros.nodes.messages import (Admission, Clock, ControllerStatus, FleetEvents,
+                                       FleetStatus, Odometry, ParameterChange, Velocity)
+from wpfcbf_ros.nodes.topics import (admission_topic, CLOCK_TOPIC, cmd_vel_topic,
+                                     controller_fqn, EVENTS_TOPIC, FLEET_STATUS_TOPIC,
+                                     MARKERS_TOPIC, odom_topic, parameter_topic, status_topic)
 from wpfcbf_ros.params.safety import check_request, check_runtime_change
 from wpfcbf_ros.params.schema import CONTROLLER, SUPERVISOR
 from wpfcbf_ros.params.validate import validate_parameters
@@ -117,6 +120,8 @@ class ControllerLogic:
         self._stamps: Dict[str, float] = {}
         #: Neighbours whose pose was a control period older than the own pose, last step.
         self.stale: Tuple[str, ...] = ()
+        #: The supervisor's last word (``deadlock.admission: supervisor``); None before any.
+        self.admission: Optional[Admission] = None
 
     @property
     def params(self) -> Dict[str, Any]:
@@ -129,6 +134,8 @@ class ControllerLogic:
         for other in self.params['neighbours']:
             subs[odom_topic(other)] = self._neighbour_callback(other)
         subs[parameter_topic(self.robot)] = self.parameter_callback
+        if self.params['deadlock.admission'] == 'supervisor':
+            subs[admission_topic(self.robot)] = self.admission_callback
         return subs
 
     def publications(self) -> List[str]:
@@ -156,6 +163,42 @@ class ControllerLogic:
                 self._poses[other] = (msg.x, msg.y, msg.phi)
             return []
         return callback
+
+    def admission_callback(self, msg: Admission, now: float) -> List[Publication]:
+        """
+        Take the supervisor's admission of this robot (``deadlock.admission: supervisor``).
+
+        Admission is for good: once admitted, a later ``held`` is ignored, so the FCBF's
+        finite-time guarantee runs from the admission on. An admission of another robot, with a
+        non-finite gate or a sense other than +1 or -1 is rejected and counted.
+        """
+        if msg.robot != self.robot:
+            reason = 'admission of another robot'
+        elif not (math.isfinite(msg.gate_x) and math.isfinite(msg.gate_y)) or \
+                msg.sense not in (1.0, -1.0):
+            reason = 'admission with a non-finite gate or a sense not +1 or -1'
+        else:
+            if self.admission is None or not self.admission.admitted:
+                self.admission = msg
+            return []
+        _count(self.rejected, reason, self.log)
+        return []
+
+    def hold_target(self, pose: Tuple[float, float, float]) -> Optional[Tuple[float, ...]]:
+        """
+        Return the gate and sense a held robot circulates to, or None once it may enter G.
+
+        None with ``deadlock.admission: off``. Before the supervisor's first word the robot
+        holds where it is on the ring (its own virtual point as the gate).
+        """
+        if self.params['deadlock.admission'] != 'supervisor':
+            return None
+        if self.admission is None:
+            r = virtual_points(np.array(pose), self.params['nid.l'])[0]
+            return float(r[0]), float(r[1]), 1.0
+        if self.admission.admitted:
+            return None
+        return self.admission.gate_x, self.admission.gate_y, self.admission.sense
 
     def parameter_callback(self, msg: ParameterChange, now: float) -> List[Publication]:
         """
@@ -260,7 +303,8 @@ class ControllerLogic:
         if lost and self.params['neighbour_timeout_action'] == 'stop':
             return self.idle(now, f'neighbour odometry older than neighbour_timeout: '
                                   f'{" ".join(lost)}')
-        res = self.controller.compute(pose, [self._poses[n] for n in names], growth=growth)
+        res = self.controller.compute(pose, [self._poses[n] for n in names], growth=growth,
+                                      hold=self.hold_target(pose))
         return self._publish(now, res.v, res.omega, res.status, res.upsilon, res.lie_norm,
                              res.slack, res.solve_time, res.phi_term, res.reason, res.deadlock)
 
@@ -380,6 +424,12 @@ class SupervisorLogic:
     With ``markers_hz > 0`` it also takes every robot's odometry and publishes the fleet's
     markers (``/fleet/markers``): the boundary of G, built once, and each robot's virtual
     point, safety disc, headings and stage.
+
+    With ``deadlock.admission: supervisor`` it takes every robot's odometry too, plans slots
+    and gates once every robot has been heard from, and at every tick admits the robots that
+    may enter G (:class:`~wpfcbf_ros.fleet.admission.AdmissionPlanner`) and publishes each
+    robot's admission on ``/<robot>/admission``. A held robot is not in Algorithm 1 until it is
+    admitted: its reports are not acted on.
     """
 
     def __init__(self, params: Mapping[str, Any], strict: bool = False) -> None:
@@ -404,20 +454,26 @@ class SupervisorLogic:
         self.phi_terms: Dict[str, float] = {}
         self.markers_on = self.params['markers_hz'] > 0.0
         self._boundary = supervisor_boundary(self.params) if self.markers_on else None
+        #: The admission planner (``deadlock.admission: supervisor``), else None.
+        self.admission = planner_from_parameters(self.params)
+        #: Each robot's last reported Upsilon (whether it is in G, for the admission).
+        self.upsilons: Dict[str, float] = {}
 
     def subscriptions(self) -> Dict[str, Handler]:
-        """Return every robot's status topic, and its odometry when markers are on."""
+        """Return every robot's status topic, and its odometry with markers or admission on."""
         subs: Dict[str, Handler] = {status_topic(name): self.status_callback
                                     for name in self.params['robots']}
-        if self.markers_on:
+        if self.markers_on or self.admission is not None:
             subs.update({odom_topic(name): self._odom_callback(name)
                          for name in self.params['robots']})
         return subs
 
     def publications(self) -> List[str]:
         """Return the topics this node publishes on."""
-        return [*(parameter_topic(name) for name in self.params['robots']), FLEET_STATUS_TOPIC,
-                *([MARKERS_TOPIC] if self.markers_on else [])]
+        robots = self.params['robots']
+        return [*(parameter_topic(name) for name in robots), FLEET_STATUS_TOPIC,
+                *([MARKERS_TOPIC] if self.markers_on else []),
+                *(admission_topic(name) for name in robots if self.admission is not None)]
 
     def timers(self) -> List[Tuple[float, Handler]]:
         """Return the fleet status timer, and the markers timer when markers are on."""
@@ -447,6 +503,9 @@ class SupervisorLogic:
         self.deadlocks[msg.robot] = msg.deadlock
         if msg.qp_status != 'stopped':
             self.phi_terms[msg.robot] = msg.phi_term
+            self.upsilons[msg.robot] = msg.upsilon
+        if not self.is_admitted(msg.robot):
+            return []
         if msg.stage != self.algorithm.stage(msg.robot):
             return self._resend(msg.robot, now)
         if msg.qp_status == 'stopped' and msg.reason:
@@ -479,12 +538,49 @@ class SupervisorLogic:
         self._sent[robot] = (change, now)
         return [(parameter_topic(robot), change)]
 
+    def is_admitted(self, robot: str) -> bool:
+        """Return whether ``robot`` may be in G (always with ``deadlock.admission: off``)."""
+        if self.admission is None:
+            return True
+        return self.admission.started and \
+            bool(self.admission.admitted[self.params['robots'].index(robot)])
+
     def timer_callback(self, now: float) -> List[Publication]:
-        """Publish every robot's stage."""
+        """Publish every robot's stage; with admission on, admit and publish admissions."""
         stages = tuple((r, self.algorithm.stage(r)) for r in self.params['robots'])
-        stalled = tuple(r for r, state in self.deadlocks.items() if state != 'none')
-        return [(FLEET_STATUS_TOPIC, FleetStatus(now, stages, self.algorithm.all_converged,
-                                                 stalled))]
+        stalled = tuple(r for r, state in self.deadlocks.items()
+                        if state in ('stalled', 'detour'))
+        out: List[Publication] = [(FLEET_STATUS_TOPIC, FleetStatus(
+            now, stages, self.algorithm.all_converged, stalled))]
+        if self.admission is not None:
+            out.extend(self.admit(now))
+        return out
+
+    def admit(self, now: float) -> List[Publication]:
+        """
+        Plan once every robot has been heard from, admit who may enter, publish every word.
+
+        A robot's pose is its last odometry; one whose odometry is not finite counts as not
+        heard from (it is neither admitted by position nor planned for).
+        """
+        robots = self.params['robots']
+        poses = np.array([(m.x, m.y, m.phi) if r in self.poses else (np.nan,) * 3
+                          for r, m in ((r, self.poses.get(r)) for r in robots)], dtype=float)
+        r = virtual_points(poses, self.params['nid.l'])
+        planner = self.admission
+        if not planner.started:
+            if not np.isfinite(r).all():
+                return []
+            planner.start(r, now)
+        in_g = np.array([self.upsilons.get(name, -math.inf) >= 0.0 for name in robots])
+        for i in planner.update(r, in_g, now):
+            self.log(f'admitted {robots[i]} into G (slot at '
+                     f'{planner.plan.slot_coordinate[i]:.2f} m along its boundary)')
+        gates, senses = planner.plan.gates, planner.plan.sense
+        return [(admission_topic(name), Admission(now, name, bool(planner.admitted[i]),
+                                                  float(gates[i, 0]), float(gates[i, 1]),
+                                                  float(senses[i])))
+                for i, name in enumerate(robots)]
 
     def markers_callback(self, now: float) -> List[Publication]:
         """Publish the markers of G and of every robot heard from (none when markers are off)."""

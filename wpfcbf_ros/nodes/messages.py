@@ -24,6 +24,7 @@ from typing import Any, Tuple
 
 __all__ = [
     'MARKER_KINDS',
+    'Admission',
     'Clock',
     'ControllerStatus',
     'FleetEvents',
@@ -107,6 +108,23 @@ class FleetStatus:
     stages: Tuple[Tuple[str, str], ...]
     all_converged: bool
     stalled: Tuple[str, ...] = ()
+
+
+@dataclass(frozen=True)
+class Admission:
+    """
+    The supervisor's word to one robot (``deadlock.admission: supervisor``).
+
+    ``admitted``: the robot may enter G under the FCBF; until then it holds on the ring,
+    circulating in ``sense`` (+1: growing ring coordinate) to its gate ``(gate_x, gate_y)``.
+    """
+
+    stamp: float
+    robot: str
+    admitted: bool
+    gate_x: float
+    gate_y: float
+    sense: float
 
 
 @dataclass(frozen=True)

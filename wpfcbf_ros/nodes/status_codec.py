@@ -23,13 +23,16 @@ written with ``repr``, which round-trips exactly.
 from dataclasses import dataclass
 from typing import Dict, List, Sequence, Tuple
 
-from wpfcbf_ros.nodes.messages import ControllerStatus, FleetEvents, FleetStatus
+from wpfcbf_ros.nodes.messages import Admission, ControllerStatus, FleetEvents, FleetStatus
 
 __all__ = [
     'ERROR',
     'OK',
     'WARN',
     'Diagnostic',
+    'admission_diagnostic',
+    'admission_from_pairs',
+    'admission_to_pairs',
     'events_diagnostic',
     'events_from_pairs',
     'events_to_pairs',
@@ -144,6 +147,41 @@ def fleet_status_from_pairs(pairs: Sequence[Tuple[str, str]], stamp: float) -> F
         raise ValueError(f'fleet status: expected all_converged true or false, got {flag!r}')
     stages = tuple((k, v) for k, v in pairs if k not in ('all_converged', 'stalled'))
     return FleetStatus(stamp, stages, flag == 'true', tuple(values.get('stalled', '').split()))
+
+
+def admission_to_pairs(admission: Admission) -> Pairs:
+    """Return the supervisor's word to one robot as (key, value) strings."""
+    return [('robot', admission.robot), ('admitted', str(admission.admitted).lower()),
+            ('gate_x', repr(float(admission.gate_x))), ('gate_y', repr(float(admission.gate_y))),
+            ('sense', repr(float(admission.sense)))]
+
+
+def admission_from_pairs(pairs: Sequence[Tuple[str, str]], stamp: float) -> Admission:
+    """
+    Read an admission back from its pairs.
+
+    Raises
+    ------
+    ValueError
+        A key is missing, ``admitted`` is not ``true``/``false``, or a number does not parse.
+
+    """
+    values: Dict[str, str] = dict(pairs)
+    try:
+        flag = values['admitted']
+        if flag not in ('true', 'false'):
+            raise ValueError(f'admission: expected admitted true or false, got {flag!r}')
+        return Admission(stamp, values['robot'], flag == 'true', float(values['gate_x']),
+                         float(values['gate_y']), float(values['sense']))
+    except KeyError as exc:
+        raise ValueError(f'admission without key {exc.args[0]!r}') from exc
+
+
+def admission_diagnostic(admission: Admission) -> Diagnostic:
+    """Return an admission as a diagnostic (OK; its message says admitted or held)."""
+    return Diagnostic(f'wpfcbf/{admission.robot}/admission',
+                      'admitted' if admission.admitted else 'held', OK,
+                      admission_to_pairs(admission))
 
 
 def status_diagnostic(status: ControllerStatus) -> Diagnostic:

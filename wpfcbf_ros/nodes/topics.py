@@ -19,6 +19,7 @@ __all__ = [
     'EVENTS_TOPIC',
     'FLEET_STATUS_TOPIC',
     'MARKERS_TOPIC',
+    'admission_topic',
     'cmd_vel_topic',
     'controller_fqn',
     'odom_topic',
@@ -44,6 +45,11 @@ def controller_fqn(robot: str) -> str:
 def odom_topic(robot: str) -> str:
     """Return the odometry topic of ``robot``."""
     return f'/{robot}/odom'
+
+
+def admission_topic(robot: str) -> str:
+    """Return the topic on which the supervisor admits ``robot`` into G (or holds it)."""
+    return f'/{robot}/admission'
 
 
 def cmd_vel_topic(robot: str) -> str:

@@ -18,6 +18,8 @@
 Subscribes to its own ``odom`` and to each neighbour's ``/<name>/odom`` (sensor-data QoS), solves
 the QP at ``rate_hz`` and publishes ``cmd_vel`` (Twist, or TwistStamped when ``cmd_vel_stamped``)
 and ``fcbf_status`` (diagnostic_msgs/DiagnosticStatus). Stale own odometry gives a zero command.
+With ``deadlock.admission: supervisor`` it also takes ``admission`` (DiagnosticStatus) from the
+supervisor and holds outside G until admitted.
 Under ``use_sim_time`` the control timer runs on ``/clock``; until the clock starts, the node
 publishes a zero command and a ``stopped`` status (``waiting for /clock``) once a second.
 """
@@ -35,7 +37,7 @@ from rclpy.qos import qos_profile_sensor_data
 
 from wpfcbf_ros.nodes.logic import ControllerLogic, Publication, SetResult
 from wpfcbf_ros.nodes.messages import ControllerStatus, Velocity
-from wpfcbf_ros.nodes.status_codec import status_diagnostic
+from wpfcbf_ros.nodes.status_codec import admission_from_pairs, status_diagnostic
 from wpfcbf_ros.nodes.topics import odom_topic
 from wpfcbf_ros.params.schema import CONTROLLER
 from wpfcbf_ros.ros.conversions import diagnostic, odometry_from_msg, twist_msg
@@ -75,6 +77,9 @@ class ControllerNode(Node):
             for name in params['neighbours']]
         self.request_subscription = self.create_subscription(
             ParameterEvent, '~/parameter_requests', self.parameter_request_callback, 10)
+        self.admission_subscription = self.create_subscription(
+            DiagnosticStatus, 'admission', self.admission_callback, 10) \
+            if params['deadlock.admission'] == 'supervisor' else None
         self.timer = self.create_timer(1.0 / params['rate_hz'], self.timer_callback)
         self.type_check = EndpointTypeCheck(
             self, self.cmd_publisher.topic_name,
@@ -139,6 +144,16 @@ class ControllerNode(Node):
             return
         if not result.successful:
             self.logic.refuse_request(f'rejected parameter request: {result.reason}')
+
+    def admission_callback(self, msg: DiagnosticStatus) -> None:
+        """Take the supervisor's admission (``deadlock.admission: supervisor``)."""
+        try:
+            admission = admission_from_pairs([(kv.key, kv.value) for kv in msg.values],
+                                             self.now())
+        except ValueError as exc:
+            self.logic.refuse_request(f'ignored an admission: {exc}')
+            return
+        self.logic.admission_callback(admission, self.now())
 
     def odom_callback(self, msg: Odometry) -> None:
         """Store this robot's odometry; under ``control.trigger: odometry``, command now."""

@@ -22,7 +22,9 @@ through ``AsyncParameterClient.set_parameters_atomically`` (``stage``, ``barrier
 ``/<robot>/controller/parameter_requests`` instead, as controllers over raw DDS take it, and
 resent while the controller reports another stage. Publishes ``/fleet/status`` at ``rate_hz``
 and, from every ``/<robot>/odom`` (sensor-data QoS), ``/fleet/markers``
-(visualization_msgs/MarkerArray) at ``markers_hz`` unless it is 0.
+(visualization_msgs/MarkerArray) at ``markers_hz`` unless it is 0. With
+``deadlock.admission: supervisor`` it also publishes each robot's admission on
+``/<robot>/admission`` (diagnostic_msgs/DiagnosticStatus) at ``rate_hz``.
 With ``shutdown_on_converged`` the node exits (code 0) once every robot has converged.
 """
 
@@ -39,10 +41,11 @@ from rclpy.task import Future
 from visualization_msgs.msg import MarkerArray
 
 from wpfcbf_ros.nodes.logic import SupervisorLogic
-from wpfcbf_ros.nodes.messages import FleetStatus, ParameterChange
-from wpfcbf_ros.nodes.status_codec import fleet_status_diagnostic, status_from_pairs
-from wpfcbf_ros.nodes.topics import (controller_fqn, FLEET_STATUS_TOPIC, MARKERS_TOPIC,
-                                     odom_topic, parameter_topic, status_topic)
+from wpfcbf_ros.nodes.messages import Admission, FleetStatus, ParameterChange
+from wpfcbf_ros.nodes.status_codec import (admission_diagnostic, fleet_status_diagnostic,
+                                           status_from_pairs)
+from wpfcbf_ros.nodes.topics import (admission_topic, controller_fqn, FLEET_STATUS_TOPIC,
+                                     MARKERS_TOPIC, odom_topic, parameter_topic, status_topic)
 from wpfcbf_ros.params.schema import SUPERVISOR
 from wpfcbf_ros.ros.conversions import diagnostic, marker_array_msg, odometry_from_msg
 from wpfcbf_ros.ros.parameters import validation_callback
@@ -73,9 +76,13 @@ class SupervisorNode(Node):
         self.status_subscriptions = [
             self.create_subscription(DiagnosticStatus, status_topic(r), self.status_callback, 10)
             for r in params['robots']]
+        self.admission_publishers = {
+            r: self.create_publisher(DiagnosticStatus, admission_topic(r), 10)
+            for r in params['robots']} if self.logic.admission is not None else {}
         self.markers_publisher = self.odom_subscriptions = self.markers_timer = None
         if self.logic.markers_on:
             self.markers_publisher = self.create_publisher(MarkerArray, MARKERS_TOPIC, 10)
+        if self.logic.markers_on or self.logic.admission is not None:
             handlers = self.logic.subscriptions()
             self.odom_subscriptions = [
                 self.create_subscription(Odometry, odom_topic(r),
@@ -83,6 +90,7 @@ class SupervisorNode(Node):
                                          qos_profile_sensor_data)
                 for r in params['robots']]
         self.timer = self.create_timer(1.0 / params['rate_hz'], self.timer_callback)
+        self.logic.log = self.get_logger().info
         if self.logic.capacity_warning:
             self.get_logger().warning(self.logic.capacity_warning)
         if self.logic.markers_on:
@@ -154,9 +162,12 @@ class SupervisorNode(Node):
     def timer_callback(self) -> None:
         """Retry pending switches, publish the fleet status, and finish when asked to."""
         self.send_pending()
-        for _, status in self.logic.timer_callback(self.now()):
-            if isinstance(status, FleetStatus):
-                self.status_publisher.publish(diagnostic(fleet_status_diagnostic(status)))
+        for _, message in self.logic.timer_callback(self.now()):
+            if isinstance(message, FleetStatus):
+                self.status_publisher.publish(diagnostic(fleet_status_diagnostic(message)))
+            elif isinstance(message, Admission):
+                self.admission_publishers[message.robot].publish(
+                    diagnostic(admission_diagnostic(message)))
         if self.logic.done and not self.pending and self.logic.params['shutdown_on_converged']:
             if not self.finished:
                 self.get_logger().info('every robot converged: shutting down')
