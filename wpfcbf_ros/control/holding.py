@@ -25,6 +25,17 @@ A held robot's virtual point tracks a nominal velocity ``v_nom`` of at most
   hold_offset`), plus ``deadlock.outward`` times the normal while a neighbour is within the
   activation distance (to pass round it, as a detour does);
 
+the part across the ring faded out near the gate (times ``|clip(remaining / HOLD_RAMP)|``),
+and blended with a turn on the spot ``(0, ALIGN_GAIN wrap(phi_term - phi))`` towards the
+heading target ``phi_term`` (the outward normal of Omega at r):
+``u_nom = fade u(v_nom) + (1 - fade) (0, omega_align)``,
+``fade = clip((|remaining| - ALIGN_RANGE) / ALIGN_RANGE, 0, 1)``. ``remaining`` is measured
+from the robot's *centre*, which a turn on the spot does not move (the virtual point does, by
+up to ``2 l``). So at its gate a robot turns to face as it must end, and once admitted it
+enters along the flow line of grad Omega, towards its slot. (Blending the turn with the
+virtual point's motion measured at the virtual point gave nominal turns that cancel: robots
+then sat still at their gates facing wrong, seen in campaigns.)
+
 under the QP ``min |R L (u - u_nom)|^2 + w max(0, b_d - a_d u)^2`` subject to the safety, wall
 and actuator rows, all **hard**. The one soft row is the ring's keep-out barrier
 ``h_d = Omega_d(r) - |kappa| >= 0``: ``a_d = grad Omega_d^T R(phi) L``,
@@ -40,9 +51,11 @@ import numpy as np
 
 from wpfcbf_ros.control.deadlock import detour_velocity, detour_weight
 from wpfcbf_ros.control.exact2d import min_tracking_soft_2d_batch
+from wpfcbf_ros.core.angles import wrap_angle
 from wpfcbf_ros.core.entry_geometry import EntryGeometry
 
-__all__ = ['HOLD_RAMP', 'HOLD_WEIGHT', 'OVERSHOOT', 'hold_commands', 'hold_velocity']
+__all__ = ['ALIGN_GAIN', 'ALIGN_RANGE', 'HOLD_RAMP', 'HOLD_WEIGHT', 'OVERSHOOT', 'hold_commands',
+           'hold_velocity', 'remaining_along']
 
 #: Distance (m) over which the nominal speed ramps down to the gate and onto the ring.
 HOLD_RAMP = 0.1
@@ -50,21 +63,35 @@ HOLD_RAMP = 0.1
 HOLD_WEIGHT = 1.0
 #: A robot less than this (m) past its gate in its sense turns back instead of going round.
 OVERSHOOT = 0.3
+#: Gain (1/s) of the turn towards phi_term near the gate.
+ALIGN_GAIN = 2.0
+#: Within this ring distance (m) of its gate a robot only turns; up to twice it, a blend.
+ALIGN_RANGE = 0.03
 
 
-def hold_velocity(geometry: EntryGeometry, r: np.ndarray, gate: np.ndarray,
-                  sense: np.ndarray, blocked: np.ndarray, speed: float,
-                  outward: float) -> np.ndarray:
-    """Return the nominal velocities (k, 2) of held virtual points r (k, 2) (see the module)."""
+def remaining_along(geometry: EntryGeometry, r: np.ndarray, gate: np.ndarray,
+                    sense: np.ndarray) -> np.ndarray:
+    """Return the ring distance (m) from r (k, 2) to its gate in its sense; < 0 just past it."""
     length = geometry.ring_length
     remaining = np.mod((geometry.ring_coordinate(gate) - geometry.ring_coordinate(r)) * sense,
                        length)
-    remaining = np.where(remaining > length - OVERSHOOT, remaining - length, remaining)
-    along = sense * np.clip(remaining / HOLD_RAMP, -1.0, 1.0) * geometry.orientation
+    return np.where(remaining > length - OVERSHOOT, remaining - length, remaining)
+
+
+def hold_velocity(geometry: EntryGeometry, r: np.ndarray, centre: np.ndarray,
+                  gate: np.ndarray, sense: np.ndarray, blocked: np.ndarray, speed: float,
+                  outward: float) -> np.ndarray:
+    """
+    Return the nominal velocities (k, 2) of held virtual points r (k, 2) (see the module).
+
+    ``centre`` (k, 2) are the robots' centres, from which the distance to the gate is measured.
+    """
+    ramp = np.clip(remaining_along(geometry, centre, gate, sense) / HOLD_RAMP, -1.0, 1.0)
+    along = sense * ramp * geometry.orientation
     tangent = geometry.ring_tangent(r)
     normal = np.stack((tangent[:, 1], -tangent[:, 0]), axis=-1)
-    across = np.clip(geometry.hold_offset(r) / HOLD_RAMP, -1.0, 1.0) + \
-        np.where(blocked, outward, 0.0)
+    across = (np.clip(geometry.hold_offset(r) / HOLD_RAMP, -1.0, 1.0)
+              + np.where(blocked, outward, 0.0)) * np.abs(ramp)
     velocity = along[:, None] * tangent + across[:, None] * normal
     size = np.hypot(velocity[:, 0], velocity[:, 1])
     return speed * velocity / np.maximum(size, 1.0)[:, None]
@@ -82,9 +109,15 @@ def hold_commands(geometry: EntryGeometry, r: np.ndarray, phi: np.ndarray, gate:
     commands (k, 2), whether the hard rows were feasible (k,) and the keep-out row's slack (k,).
     """
     l = params['nid.l']  # noqa: E741
-    nominal = detour_velocity(hold_velocity(geometry, r, gate, sense, blocked,
+    centre = r - l * np.stack((np.cos(phi), np.sin(phi)), axis=-1)
+    nominal = detour_velocity(hold_velocity(geometry, r, centre, gate, sense, blocked,
                                             params['admission.hold_speed'],
                                             params['deadlock.outward']), phi, l, 1.0)
+    distance = np.abs(remaining_along(geometry, centre, gate, sense))
+    fade = np.clip((distance - ALIGN_RANGE) / ALIGN_RANGE, 0.0, 1.0)
+    target = geometry.barrier.outward_heading(r[:, 0], r[:, 1])
+    nominal *= fade[:, None]
+    nominal[:, 1] += ALIGN_GAIN * wrap_angle(target - phi) * (1.0 - fade)
     ring = geometry.ring
     grad = ring.omega_gradient(r[:, 0], r[:, 1])
     c, s = np.cos(phi), np.sin(phi)

@@ -27,8 +27,11 @@ The supervisor plans once, from the first poses of the whole fleet:
   another on the ring. Each robot's sense (+1 or -1, along growing or falling coordinate) is
   the sign of its travel.
 
-Then, at every update, a held robot is **admitted** when its ring coordinate is within
-``tolerance`` of its gate's and no robot still *entering* (admitted, not yet in G once, for less
+Then, at every update, a held robot is **admitted** when the ring coordinate of its centre
+(which a turn on the spot does not move) is within ``tolerance`` of its gate's, its virtual
+point within ``RADIAL_TOLERANCE`` of the ring, its heading within ``heading_tolerance`` of its heading target
+(the outward normal of Omega at its virtual point: the holding rule turns it so at the gate, so
+that it enters along the flow line of grad Omega), and no robot still *entering* (admitted, not yet in G once, for less
 than ``timeout``) has its slot within ``separation`` along G's boundary: a few robots enter at
 once, on well-separated stretches. If no robot has been admitted for ``timeout`` while some are
 held, the held robot nearest its gate is admitted wherever it is (admission cannot stall), and
@@ -43,6 +46,7 @@ from typing import Any, List, Mapping, Optional, Tuple
 import numpy as np
 
 from wpfcbf_ros.control.controller import barrier_from_parameters
+from wpfcbf_ros.core.angles import wrap_angle
 from wpfcbf_ros.core.entry_geometry import EntryGeometry
 
 __all__ = ['AdmissionPlan', 'AdmissionPlanner', 'assign_gates', 'cyclic_difference',
@@ -50,6 +54,8 @@ __all__ = ['AdmissionPlan', 'AdmissionPlanner', 'assign_gates', 'cyclic_differen
 
 #: Candidate offsets of the slots, per slot spacing.
 SLOT_OFFSETS = 8
+#: A robot may be admitted only this close (m) to the ring, so that it enters from its gate.
+RADIAL_TOLERANCE = 0.1
 
 
 def cyclic_difference(a: np.ndarray, b: np.ndarray, length: float) -> np.ndarray:
@@ -101,18 +107,23 @@ class AdmissionPlanner:
     ----------
     geometry : EntryGeometry
         The holding ring and coordinates.
-    tolerance, separation, timeout : float
-        Ring distance (m) to its gate within which a robot may be admitted; the least
+    tolerance, heading_tolerance, separation, timeout : float
+        Ring distance (m) to its gate within which a robot may be admitted; the heading error
+        (rad) to its heading target within which it may be admitted; the least
         distance (m) along G's boundary between the slots of robots entering at once; seconds
         without an admission before one is forced, and after which an entering robot no longer
         reserves its stretch.
+    l : float
+        Distance of the virtual point ahead of the centre (m).
 
     """
 
-    def __init__(self, geometry: EntryGeometry, tolerance: float, separation: float,
-                 timeout: float) -> None:
+    def __init__(self, geometry: EntryGeometry, tolerance: float, heading_tolerance: float,
+                 separation: float, timeout: float, l: float) -> None:  # noqa: E741
         self.geometry = geometry
-        self.tolerance, self.separation, self.timeout = tolerance, separation, timeout
+        self.l = l
+        self.tolerance, self.heading_tolerance = tolerance, heading_tolerance
+        self.separation, self.timeout = separation, timeout
         self.plan: AdmissionPlan = None  # type: ignore[assignment]
         self.admitted = np.zeros(0, dtype=bool)
         self.admitted_at = np.zeros(0)
@@ -148,22 +159,32 @@ class AdmissionPlanner:
         """Return whether the plan has been made."""
         return self.plan is not None
 
-    def update(self, r: np.ndarray, in_g: np.ndarray, now: float) -> List[int]:
+    def update(self, r: np.ndarray, phi: np.ndarray, in_g: np.ndarray,
+               now: float) -> List[int]:
         """
         Admit the robots that may enter now; return their indices.
 
-        ``r`` (N, 2) are the virtual points (rows of NaN for robots not heard from: they are
-        neither admitted by position nor counted), ``in_g`` (N,) whether each is in G now.
+        ``r`` (N, 2) are the virtual points and ``phi`` (N,) the headings (NaN for robots not
+        heard from: they are neither admitted by position nor counted), ``in_g`` (N,) whether
+        each is in G now.
         """
         g = self.geometry
         r = np.asarray(r, dtype=float).reshape(-1, 2)
-        known = np.isfinite(r).all(axis=1)
+        phi = np.asarray(phi, dtype=float).reshape(-1)
+        known = np.isfinite(r).all(axis=1) & np.isfinite(phi)
         self.arrived |= self.admitted & np.asarray(in_g, dtype=bool)
-        gap = np.full(len(r), np.inf)
+        gap, turn = np.full(len(r), np.inf), np.full(len(r), np.inf)
+        centre = r[known] - self.l * np.stack((np.cos(phi[known]), np.sin(phi[known])), -1)
         gap[known] = np.abs(cyclic_difference(g.ring_coordinate(self.plan.gates[known]),
-                                              g.ring_coordinate(r[known]), g.ring_length))
+                                              g.ring_coordinate(centre), g.ring_length))
+        turn[known] = np.abs(wrap_angle(phi[known] - g.barrier.outward_heading(
+            r[known, 0], r[known, 1])))
+        offset = np.full(len(r), np.inf)
+        offset[known] = np.abs(g.hold_offset(r[known]))
+        ready = (gap <= self.tolerance) & (turn <= self.heading_tolerance) & \
+            (offset <= RADIAL_TOLERANCE)
         admitted: List[int] = []
-        for i in np.flatnonzero(~self.admitted & known & (gap <= self.tolerance)):
+        for i in np.flatnonzero(~self.admitted & known & ready):
             if self._stretch_free(i, now):
                 self._admit(i, now, admitted)
         held = np.flatnonzero(~self.admitted & known)
@@ -200,7 +221,9 @@ def planner_from_parameters(params: Mapping[str, Any]) -> Optional[AdmissionPlan
         return None
     geometry = EntryGeometry(barrier_from_parameters(params), params['admission.hold_distance'])
     return AdmissionPlanner(geometry, params['admission.tolerance'],
-                            params['admission.separation'], params['admission.timeout'])
+                            params['admission.heading_tolerance'],
+                            params['admission.separation'], params['admission.timeout'],
+                            params['nid.l'])
 
 
 def virtual_points(poses: np.ndarray, l: float) -> np.ndarray:  # noqa: E741

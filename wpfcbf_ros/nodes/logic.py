@@ -573,7 +573,7 @@ class SupervisorLogic:
                 return []
             planner.start(r, now)
         in_g = np.array([self.upsilons.get(name, -math.inf) >= 0.0 for name in robots])
-        for i in planner.update(r, in_g, now):
+        for i in planner.update(r, poses[:, 2], in_g, now):
             self.log(f'admitted {robots[i]} into G (slot at '
                      f'{planner.plan.slot_coordinate[i]:.2f} m along its boundary)')
         gates, senses = planner.plan.gates, planner.plan.sense

@@ -254,6 +254,9 @@ SUPERVISOR = _table(
     ParamSpec('admission.tolerance', 'double', 0.05,
               'a held robot within this ring distance of its gate may be admitted (m)',
               minimum=0.0, exclusive_minimum=True),
+    ParamSpec('admission.heading_tolerance', 'double', 0.2,
+              'a held robot may be admitted with its heading this close to its target (rad)',
+              minimum=0.0, exclusive_minimum=True),
     ParamSpec('admission.separation', 'double', 0.6,
               'least distance along the boundary of G between the slots of robots entering at '
               'once (m)', minimum=0.0),

@@ -112,7 +112,7 @@ def run_layout(poses: np.ndarray, config: FleetConfig, duration: float) -> Layou
         hold = None
         if admission is not None:
             admission.update(virtual_points(sim.poses, controller_params['nid.l']),
-                             upsilon >= 0.0, sim.time)
+                             sim.poses[:, 2], upsilon >= 0.0, sim.time)
             hold = admission.hold_targets()
         result = ctl.compute(sim.poses, weights[:, 0], weights[:, 1], hold)
         upsilon = result.upsilon
