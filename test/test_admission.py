@@ -21,6 +21,7 @@ import pytest
 
 from wpfcbf_ros.control.controller import FcbfController
 from wpfcbf_ros.core.analysis import boundary_at
+from wpfcbf_ros.core.angles import wrap_angle
 from wpfcbf_ros.core.barrier import WeightedPolarBarrier
 from wpfcbf_ros.core.entry_geometry import EntryGeometry
 from wpfcbf_ros.fleet.admission import AdmissionPlanner, assign_gates, cyclic_difference
@@ -77,16 +78,23 @@ def test_assignment_keeps_cyclic_order_and_least_travel():
 
 
 def planner(**kw):
-    args = dict(tolerance=0.05, separation=0.6, timeout=30.0)
+    args = dict(tolerance=0.05, heading_tolerance=0.2, separation=0.6, timeout=30.0, l=0.05)
     args.update(kw)
     return AdmissionPlanner(GEOMETRY, **args)
+
+
+def facing_out(gates):
+    """Headings at the gates: their heading targets (the robots have turned there)."""
+    return BARRIER.outward_heading(gates[:, 0], gates[:, 1])
 
 
 def test_robots_at_their_gates_are_admitted_on_separated_stretches_only():
     p = planner()
     start = GEOMETRY.gates(GEOMETRY.boundary_point(np.arange(6) * 0.2))
     plan = p.start(start, 0.0)
-    admitted = p.update(plan.gates, np.zeros(6, dtype=bool), 0.1)
+    turned = facing_out(plan.gates)
+    assert p.update(plan.gates, turned + 0.5, np.zeros(6, dtype=bool), 0.1) == []  # not turned
+    admitted = p.update(plan.gates, turned, np.zeros(6, dtype=bool), 0.1)
     assert admitted                            # at their gates, some may enter at once
     coordinate = plan.slot_coordinate[admitted]
     apart = np.abs(cyclic_difference(coordinate[:, None], coordinate[None, :],
@@ -94,7 +102,7 @@ def test_robots_at_their_gates_are_admitted_on_separated_stretches_only():
     assert np.all(apart[~np.eye(len(admitted), dtype=bool)] >= 0.6)
     assert len(admitted) < 6                   # their neighbours wait
     in_g = p.admitted.copy()
-    later = p.update(plan.gates, in_g, 0.2)     # the first ones arrived: their neighbours go
+    later = p.update(plan.gates, turned, in_g, 0.2)   # the first arrived: their neighbours go
     assert later and not set(later) & set(admitted)
 
 
@@ -103,11 +111,21 @@ def test_a_robot_far_from_its_gate_is_held_until_the_timeout_forces_it():
     r = GEOMETRY.gates(GEOMETRY.boundary_point(np.array([0.0, 1.6])))
     plan = p.start(r, 0.0)
     away = plan.gates + np.array([[0.3, 0.0], [-0.3, 0.0]])
-    assert p.update(away, np.zeros(2, dtype=bool), 1.0) == []
-    forced = p.update(away, np.zeros(2, dtype=bool), 5.0)
+    phi, none = facing_out(away), np.zeros(2, dtype=bool)
+    assert p.update(away, phi, none, 1.0) == []
+    forced = p.update(away, phi, none, 5.0)
     assert len(forced) == 1                    # one at a time, the nearest to its gate
-    assert p.update(away, np.zeros(2, dtype=bool), 6.0) == []
-    assert p.update(away, np.zeros(2, dtype=bool), 10.0) != []
+    assert p.update(away, phi, none, 6.0) == []
+    assert p.update(away, phi, none, 10.0) != []
+
+
+def test_a_robot_at_its_gate_but_off_the_ring_waits():
+    p = planner()
+    gates = GEOMETRY.gates(GEOMETRY.boundary_point(np.array([0.0])))
+    plan = p.start(gates, 0.0)
+    inside = plan.gates - np.array([[0.0, 0.15]])          # 0.15 m inside the ring, same stretch
+    assert p.update(inside, facing_out(inside), np.zeros(1, dtype=bool), 0.1) == []
+    assert p.update(plan.gates, facing_out(plan.gates), np.zeros(1, dtype=bool), 0.2) == [0]
 
 
 def held_controller(**extra):
@@ -135,7 +153,7 @@ def test_a_held_robot_keeps_out_of_g_and_its_hard_rows_hold():
             assert np.all(a[1:-4] @ np.array([res.v, res.omega]) >= lo[1:-4] - 1e-7)
 
 
-def test_a_held_robot_circulates_to_its_gate_on_the_ring_and_stays_out_of_g():
+def test_a_held_robot_circulates_to_its_gate_on_the_ring_turns_there_and_stays_out_of_g():
     ctl = held_controller()
     gate = GEOMETRY.gates(GEOMETRY.boundary_point(np.array([0.0])))[0]      # top middle
     x, y, phi = 0.8, 0.1, 0.0                   # beside the right end, outside G
@@ -148,7 +166,8 @@ def test_a_held_robot_circulates_to_its_gate_on_the_ring_and_stays_out_of_g():
         assert BARRIER.omega(r[0, 0], r[0, 1]) > BARRIER.abs_kappa
     assert abs(cyclic_difference(GEOMETRY.ring_coordinate(r), GEOMETRY.ring_coordinate(
         gate[None]), GEOMETRY.ring_length)[0]) < 0.1
-    assert abs(GEOMETRY.hold_offset(r)[0]) < 0.05
+    assert abs(GEOMETRY.hold_offset(r)[0]) < 0.1
+    assert abs(wrap_angle(phi - BARRIER.outward_heading(r[0, 0], r[0, 1]))) < 0.2  # turned
 
 
 def test_admission_off_leaves_the_commands_unchanged():
@@ -195,8 +214,10 @@ def test_over_the_bus_the_supervisor_admits_and_held_robots_skip_algorithm1():
     for name in robots:
         bus.subscribe(admission_topic(name), lambda m, now: words.append(m) or [])
     gates = GEOMETRY.gates(GEOMETRY.boundary_point(np.array([0.0, 1.6])))
-    for name, gate in zip(robots, gates, strict=True):      # both robots at a gate, facing +x
-        bus.publish(odom_topic(name), Odometry(0.0, gate[0] - 0.05, gate[1], 0.0, 0.0, 0.0))
+    for name, gate in zip(robots, gates, strict=True):      # both robots at a gate, turned
+        phi = float(BARRIER.outward_heading(gate[0], gate[1]))
+        bus.publish(odom_topic(name), Odometry(0.0, gate[0] - 0.05 * math.cos(phi),
+                                               gate[1] - 0.05 * math.sin(phi), phi, 0.0, 0.0))
     bus.run_until(0.1)
     assert {w.robot for w in words} == set(robots)
     assert all(w.admitted for w in words[-2:])            # 1.6 m apart: both at once

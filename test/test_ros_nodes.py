@@ -310,15 +310,18 @@ def test_coordinated_entry_over_rclpy_the_supervisor_admits_and_the_controller_h
     helper.create_subscription(DiagnosticStatus, '/robot_1/admission', words.append, 10)
     helper.create_subscription(DiagnosticStatus, '/robot_1/fcbf_status', statuses.append, 10)
     odom = {r: helper.create_publisher(Odometry, f'/{r}/odom', 10) for r in robots}
-    # robot_1 on the ring above G's top, robot_2 1.6 m round G from it: both at their gates
-    places = {'robot_1': (-0.05, 0.452), 'robot_2': (-0.05, -0.452)}
+    # robot_1 on the ring above G's top, robot_2 below its bottom: both at their gates,
+    # facing out (+y and -y: their heading targets)
+    places = {'robot_1': (0.0, 0.402, 1.0), 'robot_2': (0.0, -0.402, -1.0)}
 
     def publish(names):
         for robot in names:
             msg = Odometry()
             msg.header.stamp = helper.get_clock().now().to_msg()
-            msg.pose.pose.position.x, msg.pose.pose.position.y = places[robot]
-            msg.pose.pose.orientation.w = 1.0
+            x, y, up = places[robot]
+            msg.pose.pose.position.x, msg.pose.pose.position.y = x, y
+            msg.pose.pose.orientation.z = msg.pose.pose.orientation.w = math.sqrt(0.5)
+            msg.pose.pose.orientation.z *= up
             odom[robot].publish(msg)
 
     def holding():          # robot_2 not heard from: no plan, robot_1 holds

@@ -28,13 +28,15 @@ A held robot's virtual point tracks a nominal velocity ``v_nom`` of at most
 the part across the ring faded out near the gate (times ``|clip(remaining / HOLD_RAMP)|``),
 and blended with a turn on the spot ``(0, ALIGN_GAIN wrap(phi_term - phi))`` towards the
 heading target ``phi_term`` (the outward normal of Omega at r):
-``u_nom = fade u(v_nom) + (1 - fade) (0, omega_align)``,
-``fade = clip((|remaining| - ALIGN_RANGE) / ALIGN_RANGE, 0, 1)``. ``remaining`` is measured
-from the robot's *centre*, which a turn on the spot does not move (the virtual point does, by
-up to ``2 l``). So at its gate a robot turns to face as it must end, and once admitted it
-enters along the flow line of grad Omega, towards its slot. (Blending the turn with the
-virtual point's motion measured at the virtual point gave nominal turns that cancel: robots
-then sat still at their gates facing wrong, seen in campaigns.)
+``u_nom = u(v_nom)`` while ``|remaining| > ALIGN_RANGE``, else
+``(speed clip(offset / HOLD_RAMP, -1, 1) [|phi_term - phi| < ALIGN_HEADING], omega_align)``:
+a turn on the spot and, once the robot faces its target, a drive along the heading (radial)
+back onto the ring.
+``remaining`` is measured from the robot's *centre*, which a turn on the spot does not move
+(the virtual point does, by up to ``2 l``), so a robot that reaches its gate stays there and
+turns to face as it must end; once admitted it enters along the flow line of grad Omega,
+towards its slot. (Blending the turn with the motion, continuously, gave nominal turns that
+cancel: robots sat still near their gates facing wrong, seen in campaigns and in a test.)
 
 under the QP ``min |R L (u - u_nom)|^2 + w max(0, b_d - a_d u)^2`` subject to the safety, wall
 and actuator rows, all **hard**. The one soft row is the ring's keep-out barrier
@@ -54,8 +56,8 @@ from wpfcbf_ros.control.exact2d import min_tracking_soft_2d_batch
 from wpfcbf_ros.core.angles import wrap_angle
 from wpfcbf_ros.core.entry_geometry import EntryGeometry
 
-__all__ = ['ALIGN_GAIN', 'ALIGN_RANGE', 'HOLD_RAMP', 'HOLD_WEIGHT', 'OVERSHOOT', 'hold_commands',
-           'hold_velocity', 'remaining_along']
+__all__ = ['ALIGN_GAIN', 'ALIGN_HEADING', 'ALIGN_RANGE', 'HOLD_RAMP', 'HOLD_WEIGHT', 'OVERSHOOT',
+           'hold_commands', 'hold_velocity', 'remaining_along']
 
 #: Distance (m) over which the nominal speed ramps down to the gate and onto the ring.
 HOLD_RAMP = 0.1
@@ -65,8 +67,10 @@ HOLD_WEIGHT = 1.0
 OVERSHOOT = 0.3
 #: Gain (1/s) of the turn towards phi_term near the gate.
 ALIGN_GAIN = 2.0
-#: Within this ring distance (m) of its gate a robot only turns; up to twice it, a blend.
+#: Within this ring distance (m) of its gate a robot only turns, then drives radially.
 ALIGN_RANGE = 0.03
+#: Heading error (rad) below which a robot at its gate drives back onto the ring.
+ALIGN_HEADING = 0.1
 
 
 def remaining_along(geometry: EntryGeometry, r: np.ndarray, gate: np.ndarray,
@@ -114,10 +118,11 @@ def hold_commands(geometry: EntryGeometry, r: np.ndarray, phi: np.ndarray, gate:
                                             params['admission.hold_speed'],
                                             params['deadlock.outward']), phi, l, 1.0)
     distance = np.abs(remaining_along(geometry, centre, gate, sense))
-    fade = np.clip((distance - ALIGN_RANGE) / ALIGN_RANGE, 0.0, 1.0)
-    target = geometry.barrier.outward_heading(r[:, 0], r[:, 1])
-    nominal *= fade[:, None]
-    nominal[:, 1] += ALIGN_GAIN * wrap_angle(target - phi) * (1.0 - fade)
+    error = wrap_angle(geometry.barrier.outward_heading(r[:, 0], r[:, 1]) - phi)
+    radial = params['admission.hold_speed'] * np.clip(geometry.hold_offset(r) / HOLD_RAMP,
+                                                      -1.0, 1.0) * (np.abs(error) < ALIGN_HEADING)
+    turning = distance <= ALIGN_RANGE
+    nominal[turning] = np.stack((radial, ALIGN_GAIN * error), axis=-1)[turning]
     ring = geometry.ring
     grad = ring.omega_gradient(r[:, 0], r[:, 1])
     c, s = np.cos(phi), np.sin(phi)

@@ -29,10 +29,11 @@ The supervisor plans once, from the first poses of the whole fleet:
 
 Then, at every update, a held robot is **admitted** when the ring coordinate of its centre
 (which a turn on the spot does not move) is within ``tolerance`` of its gate's, its virtual
-point within ``RADIAL_TOLERANCE`` of the ring, its heading within ``heading_tolerance`` of its heading target
-(the outward normal of Omega at its virtual point: the holding rule turns it so at the gate, so
-that it enters along the flow line of grad Omega), and no robot still *entering* (admitted, not yet in G once, for less
-than ``timeout``) has its slot within ``separation`` along G's boundary: a few robots enter at
+point within ``RADIAL_TOLERANCE`` of the ring, its heading within ``heading_tolerance`` of its
+heading target (the outward normal of Omega at its virtual point: the holding rule turns it so
+at the gate, so that it enters along the flow line of grad Omega), and no robot still
+*entering* (admitted, not yet in G once, for less than ``timeout``) has its slot within
+``separation`` along G's boundary: a few robots enter at
 once, on well-separated stretches. If no robot has been admitted for ``timeout`` while some are
 held, the held robot nearest its gate is admitted wherever it is (admission cannot stall), and
 a robot entering for longer than ``timeout`` no longer reserves its stretch. Admission is for
