@@ -116,7 +116,7 @@ class EntryGeometry:
 
     def gates(self, slots: np.ndarray) -> np.ndarray:
         """
-        Return the gates (k, 2) of slots (k, 2): their flow lines of grad Omega on the ring.
+        Return where the flow lines of grad Omega through slots (k, 2) meet the ring, (k, 2).
 
         Traced outward in steps of ``FLOW_STEP`` along grad Omega / |grad Omega| until
         ``Omega_d >= |kappa|``, vectorised over the slots.

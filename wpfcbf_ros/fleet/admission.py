@@ -122,7 +122,7 @@ class AdmissionPlanner:
     def __init__(self, geometry: EntryGeometry, tolerance: float, heading_tolerance: float,
                  separation: float, timeout: float, l: float) -> None:  # noqa: E741
         self.geometry = geometry
-        self.l = l
+        self.lookahead = l
         self.tolerance, self.heading_tolerance = tolerance, heading_tolerance
         self.separation, self.timeout = separation, timeout
         self.plan: AdmissionPlan = None  # type: ignore[assignment]
@@ -175,7 +175,7 @@ class AdmissionPlanner:
         known = np.isfinite(r).all(axis=1) & np.isfinite(phi)
         self.arrived |= self.admitted & np.asarray(in_g, dtype=bool)
         gap, turn = np.full(len(r), np.inf), np.full(len(r), np.inf)
-        centre = r[known] - self.l * np.stack((np.cos(phi[known]), np.sin(phi[known])), -1)
+        centre = r[known] - self.lookahead * np.stack((np.cos(phi[known]), np.sin(phi[known])), -1)
         gap[known] = np.abs(cyclic_difference(g.ring_coordinate(self.plan.gates[known]),
                                               g.ring_coordinate(centre), g.ring_length))
         turn[known] = np.abs(wrap_angle(phi[known] - g.barrier.outward_heading(
