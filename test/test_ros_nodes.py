@@ -335,7 +335,9 @@ def test_coordinated_entry_over_rclpy_the_supervisor_admits_and_the_controller_h
     assert spin_until(executor, holding)
     assert not words
     assert spin_until(executor, admitted)
-    values = {kv.key: kv.value for kv in words[-1].values}
-    assert values['robot'] == 'robot_1' and values['admitted'] == 'true'
+    assert spin_until(executor, lambda: publish(robots) or any(
+        kv.key == 'admitted' and kv.value == 'true' for w in words for kv in w.values))
+    heard = [{kv.key: kv.value for kv in w.values} for w in words]
+    assert all(h['robot'] == 'robot_1' for h in heard) and heard[-1]['admitted'] == 'true'
     assert spin_until(executor, lambda: publish(['robot_1']) or any(
         kv.key == 'deadlock' and kv.value != 'hold' for kv in statuses[-1].values))
