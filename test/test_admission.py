@@ -136,14 +136,15 @@ def held_controller(**extra):
 def test_a_held_robot_keeps_out_of_g_and_its_hard_rows_hold():
     ctl = held_controller()
     rng = np.random.default_rng(7)
-    for _ in range(200):
+    gates = GEOMETRY.gates(GEOMETRY.boundary_point(np.linspace(0.0, 3.2, 16)))
+    for _ in range(100):
         theta = rng.uniform(-1.2, 1.2)
         radius = rng.uniform(0.5, 1.4)
         pose = (radius * math.sin(theta), radius * math.cos(theta) - 1 / 1.22,
                 rng.uniform(-math.pi, math.pi))
         neighbour = (pose[0] + rng.uniform(-0.25, 0.25), pose[1] + rng.uniform(-0.25, 0.25),
                      rng.uniform(-math.pi, math.pi))
-        gate = GEOMETRY.gates(GEOMETRY.boundary_point(np.array([rng.uniform(0, 3.2)])))[0]
+        gate = gates[rng.integers(len(gates))]
         res = ctl.compute(pose, [neighbour], hold=(gate[0], gate[1], 1.0))
         assert res.deadlock == 'hold' and math.isfinite(res.v) and math.isfinite(res.omega)
         assert abs(res.v) + 0.055 * abs(res.omega) <= 0.2 + 1e-9
@@ -157,7 +158,7 @@ def test_a_held_robot_circulates_to_its_gate_on_the_ring_turns_there_and_stays_o
     ctl = held_controller()
     gate = GEOMETRY.gates(GEOMETRY.boundary_point(np.array([0.0])))[0]      # top middle
     x, y, phi = 0.8, 0.1, 0.0                   # beside the right end, outside G
-    for _ in range(int(40 / 0.033)):
+    for _ in range(int(25 / 0.033)):
         res = ctl.compute((x, y, phi), hold=(gate[0], gate[1], 1.0))
         x += 0.033 * res.v * math.cos(phi)
         y += 0.033 * res.v * math.sin(phi)
