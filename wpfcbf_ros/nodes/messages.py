@@ -24,6 +24,7 @@ from typing import Any, Tuple
 
 __all__ = [
     'MARKER_KINDS',
+    'Admission',
     'Clock',
     'ControllerStatus',
     'FleetEvents',
@@ -129,6 +130,23 @@ class PoseReset:
     y: float
     phi: float
     quaternion_norm: float = field(default=1.0, compare=False)
+
+
+@dataclass(frozen=True)
+class Admission:
+    """
+    The supervisor's word to one robot (``deadlock.admission: supervisor``).
+
+    ``admitted``: the robot may enter G under the FCBF; until then it holds on the ring,
+    circulating in ``sense`` (+1: growing ring coordinate) to its gate ``(gate_x, gate_y)``.
+    """
+
+    stamp: float
+    robot: str
+    admitted: bool
+    gate_x: float
+    gate_y: float
+    sense: float
 
 
 @dataclass(frozen=True)

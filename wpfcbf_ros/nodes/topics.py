@@ -20,6 +20,7 @@ __all__ = [
     'FLEET_STATUS_TOPIC',
     'MARKERS_TOPIC',
     'RESET_TOPIC',
+    'admission_topic',
     'cmd_vel_topic',
     'controller_fqn',
     'odom_topic',
@@ -47,6 +48,11 @@ def controller_fqn(robot: str) -> str:
 def odom_topic(robot: str) -> str:
     """Return the odometry topic of ``robot``."""
     return f'/{robot}/odom'
+
+
+def admission_topic(robot: str) -> str:
+    """Return the topic on which the supervisor admits ``robot`` into G (or holds it)."""
+    return f'/{robot}/admission'
 
 
 def cmd_vel_topic(robot: str) -> str:
