@@ -87,7 +87,7 @@ NODE_RUNS = (('timer', 'events', 6), ('odometry', 'events', 6),
 
 #: The campaign stage: robots, and (layouts, simulated seconds) for a full and a quick run.
 CAMPAIGN_ROBOTS = 6
-CAMPAIGN_SIZE = {False: (16, 120.0), True: (4, 60.0)}
+CAMPAIGN_SIZE = {False: (16, 300.0), True: (6, 150.0)}
 
 #: The swept campaign: a controller parameter and its values.
 SWEEP = ('fcbf.gamma', (0.5, 1.0, 2.0))
