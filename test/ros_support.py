@@ -115,6 +115,20 @@ def wait_for(predicate, timeout: float, step: float = 0.1) -> bool:
     return bool(predicate())
 
 
+def spin_until(executor, predicate, timeout: float = 10.0) -> bool:
+    """Spin ``executor`` until ``predicate`` is true or ``timeout`` s pass; return its value."""
+    end = time.monotonic() + timeout
+    while time.monotonic() < end and not predicate():
+        executor.spin_once(timeout_sec=0.05)
+    return bool(predicate())
+
+
+def added(executor, node):
+    """Add ``node`` to ``executor`` and return it."""
+    executor.add_node(node)
+    return node
+
+
 def launch_command(spec, params_file: Path, folder: Path) -> List[str]:
     """Return the command of a fleet node as launch_ros starts it (``NodeLaunch.command``)."""
     return spec.command(params_file, folder)

@@ -20,7 +20,7 @@ import time
 
 import pytest
 
-from ros_support import require_rclpy
+from ros_support import added, require_rclpy, spin_until
 
 rclpy = require_rclpy()
 
@@ -41,20 +41,8 @@ from wpfcbf_ros.ros.supervisor_node import SupervisorNode  # noqa: E402
 from wpfcbf_ros.ros.unicycle_sim_node import UnicycleSimNode  # noqa: E402
 
 
-def spin_until(executor, predicate, timeout=10.0):
-    end = time.monotonic() + timeout
-    while time.monotonic() < end and not predicate():
-        executor.spin_once(timeout_sec=0.05)
-    return predicate()
-
-
-def add(executor, node):
-    executor.add_node(node)
-    return node
-
-
 def test_controller_declares_the_parameter_table(executor):
-    node = add(executor, ControllerNode(namespace='robot_1'))
+    node = added(executor, ControllerNode(namespace='robot_1'))
     assert all(node.has_parameter(name) for name in CONTROLLER)
     assert node.logic.robot == 'robot_1'
     rho = node.describe_parameter('fcbf.rho')
@@ -64,7 +52,7 @@ def test_controller_declares_the_parameter_table(executor):
 
 
 def test_a_rejected_change_keeps_the_old_value(executor):
-    node = add(executor, ControllerNode(namespace='robot_1'))
+    node = added(executor, ControllerNode(namespace='robot_1'))
     result = node.set_parameters([Parameter('fcbf.rho', value=1.0)])[0]
     assert not result.successful and 'fcbf.rho' in result.reason
     assert node.get_parameter('fcbf.rho').value == 0.5 and node.logic.params['fcbf.rho'] == 0.5
@@ -74,8 +62,8 @@ def test_a_rejected_change_keeps_the_old_value(executor):
 
 
 def test_stage_switch_through_the_parameter_client(executor):
-    controller = add(executor, ControllerNode(namespace='robot_1'))
-    helper = add(executor, rclpy.create_node('helper'))
+    controller = added(executor, ControllerNode(namespace='robot_1'))
+    helper = added(executor, rclpy.create_node('helper'))
     client = AsyncParameterClient(helper, '/robot_1/controller')
     assert client.wait_for_services(timeout_sec=5.0)
     future = client.set_parameters([Parameter('stage', value='stage2'),
@@ -93,8 +81,8 @@ def _request(node, *params):
 
 
 def test_stage_switch_through_the_parameter_request_topic(executor):
-    controller = add(executor, ControllerNode(namespace='robot_1'))
-    helper = add(executor, rclpy.create_node('helper'))
+    controller = added(executor, ControllerNode(namespace='robot_1'))
+    helper = added(executor, rclpy.create_node('helper'))
     requests = helper.create_publisher(ParameterEvent, '/robot_1/controller/parameter_requests',
                                        10)
     switch = _request('/robot_1/controller', ('stage', 'stage1'), ('barrier.mu2', 0.5))
@@ -108,8 +96,8 @@ def test_stage_switch_through_the_parameter_request_topic(executor):
 
 def _send_then_a_marker(executor, request):
     """Publish ``request``, then a valid change of barrier.mu2; return once that one took."""
-    controller = add(executor, ControllerNode(namespace='robot_1'))
-    helper = add(executor, rclpy.create_node('helper'))
+    controller = added(executor, ControllerNode(namespace='robot_1'))
+    helper = added(executor, rclpy.create_node('helper'))
     requests = helper.create_publisher(ParameterEvent, '/robot_1/controller/parameter_requests',
                                        10)
     marker = _request('/robot_1/controller', ('barrier.mu2', 50.0))
@@ -148,7 +136,7 @@ def test_a_request_for_anything_but_algorithm1_is_refused_and_counted(executor):
 @pytest.mark.parametrize('name, value', [('safety.distance', 0.001), ('arena.enabled', False),
                                          ('actuator.max_linear_speed', 5.0), ('nid.l', 0.1)])
 def test_a_weakening_parameter_set_is_unsuccessful_with_the_reason(executor, name, value):
-    node = add(executor, ControllerNode(namespace='robot_1'))
+    node = added(executor, ControllerNode(namespace='robot_1'))
     before = node.get_parameter(name).value
     result = node.set_parameters([Parameter(name, value=value)])[0]
     assert not result.successful and result.reason.startswith(f'{name}: ')
@@ -157,8 +145,8 @@ def test_a_weakening_parameter_set_is_unsuccessful_with_the_reason(executor, nam
 
 
 def test_the_parameter_client_gets_the_refusal_and_a_tightening_goes_through(executor):
-    controller = add(executor, ControllerNode(namespace='robot_1'))
-    helper = add(executor, rclpy.create_node('helper'))
+    controller = added(executor, ControllerNode(namespace='robot_1'))
+    helper = added(executor, rclpy.create_node('helper'))
     client = AsyncParameterClient(helper, '/robot_1/controller')
     assert client.wait_for_services(timeout_sec=5.0)
     future = client.set_parameters([Parameter('safety.distance', value=0.001),
@@ -171,7 +159,7 @@ def test_the_parameter_client_gets_the_refusal_and_a_tightening_goes_through(exe
 
 
 def test_allow_unsafe_changes_at_start_lifts_the_rule(executor):
-    node = add(executor, ControllerNode(namespace='robot_1', parameter_overrides=[
+    node = added(executor, ControllerNode(namespace='robot_1', parameter_overrides=[
         Parameter('allow_unsafe_changes', value=True)]))
     assert node.set_parameters([Parameter('safety.distance', value=0.001)])[0].successful
     assert node.logic.params['safety.distance'] == 0.001
@@ -179,9 +167,9 @@ def test_allow_unsafe_changes_at_start_lifts_the_rule(executor):
 
 
 def test_the_supervisor_switches_all_weights_at_once(executor):
-    controller = add(executor, ControllerNode(namespace='robot_1'))
-    add(executor, SupervisorNode(parameter_overrides=[Parameter('robots', value=['robot_1'])]))
-    helper = add(executor, rclpy.create_node('helper'))
+    controller = added(executor, ControllerNode(namespace='robot_1'))
+    added(executor, SupervisorNode(parameter_overrides=[Parameter('robots', value=['robot_1'])]))
+    helper = added(executor, rclpy.create_node('helper'))
     statuses = helper.create_publisher(DiagnosticStatus, '/robot_1/fcbf_status', 10)
     singular = ControllerStatus(0.0, 'robot_1', 'nominal', -0.5, 1e-6, 'optimal', 0.0, 0.0, 0.0)
 
@@ -194,9 +182,9 @@ def test_the_supervisor_switches_all_weights_at_once(executor):
 
 
 def test_controller_commands_from_odometry_and_stops_without(executor):
-    add(executor, ControllerNode(namespace='robot_1', parameter_overrides=[
+    added(executor, ControllerNode(namespace='robot_1', parameter_overrides=[
         Parameter('odom_timeout', value=0.3)]))
-    helper = add(executor, rclpy.create_node('helper'))
+    helper = added(executor, rclpy.create_node('helper'))
     commands = []
     helper.create_subscription(Twist, '/robot_1/cmd_vel', commands.append, 10)
     odom = helper.create_publisher(Odometry, '/robot_1/odom', 10)
@@ -215,9 +203,9 @@ def test_controller_commands_from_odometry_and_stops_without(executor):
 
 
 def test_the_odometry_trigger_commands_when_odometry_arrives(executor):
-    add(executor, ControllerNode(namespace='robot_1', parameter_overrides=[
+    added(executor, ControllerNode(namespace='robot_1', parameter_overrides=[
         Parameter('control.trigger', value='odometry'), Parameter('rate_hz', value=0.2)]))
-    helper = add(executor, rclpy.create_node('helper'))
+    helper = added(executor, rclpy.create_node('helper'))
     commands = []
     helper.create_subscription(Twist, '/robot_1/cmd_vel', commands.append, 10)
     odom = helper.create_publisher(Odometry, '/robot_1/odom', 10)
@@ -234,10 +222,10 @@ def test_the_odometry_trigger_commands_when_odometry_arrives(executor):
 
 
 def test_simulator_publishes_odometry(executor):
-    add(executor, UnicycleSimNode(parameter_overrides=[
+    added(executor, UnicycleSimNode(parameter_overrides=[
         Parameter('robots', value=['robot_1']),
         Parameter('initial_poses', value=[0.5, 0.3, 1.0])]))
-    helper = add(executor, rclpy.create_node('helper'))
+    helper = added(executor, rclpy.create_node('helper'))
     received = []
     helper.create_subscription(Odometry, '/robot_1/odom', received.append, 10)
     assert spin_until(executor, lambda: len(received) > 0)
@@ -250,11 +238,11 @@ def test_simulator_publishes_odometry(executor):
 
 
 def test_simulator_publishes_clock_and_stamps_simulated_time(executor):
-    add(executor, UnicycleSimNode(parameter_overrides=[
+    added(executor, UnicycleSimNode(parameter_overrides=[
         Parameter('robots', value=['robot_1']),
         Parameter('initial_poses', value=[0.5, 0.3, 1.0]),
         Parameter('real_time_factor', value=4.0)]))
-    helper = add(executor, rclpy.create_node('helper'))
+    helper = added(executor, rclpy.create_node('helper'))
     clocks, odometry = [], []
     helper.create_subscription(Clock, '/clock', clocks.append, 10)
     helper.create_subscription(Odometry, '/robot_1/odom', odometry.append, 10)
@@ -269,9 +257,9 @@ def test_simulator_publishes_clock_and_stamps_simulated_time(executor):
 
 
 def test_controller_on_sim_time_says_it_waits_for_the_clock(executor):
-    add(executor, ControllerNode(namespace='robot_1', parameter_overrides=[
+    added(executor, ControllerNode(namespace='robot_1', parameter_overrides=[
         Parameter('use_sim_time', value=True)]))
-    helper = add(executor, rclpy.create_node('helper'))
+    helper = added(executor, rclpy.create_node('helper'))
     statuses = []
     helper.create_subscription(DiagnosticStatus, '/robot_1/fcbf_status', statuses.append, 10)
     assert spin_until(executor, lambda: bool(statuses), timeout=5.0)
@@ -280,9 +268,9 @@ def test_controller_on_sim_time_says_it_waits_for_the_clock(executor):
 
 
 def test_supervisor_can_switch_stages_over_the_request_topic(executor):
-    add(executor, SupervisorNode(parameter_overrides=[
+    added(executor, SupervisorNode(parameter_overrides=[
         Parameter('robots', value=['robot_1']), Parameter('switch_transport', value='topic')]))
-    helper = add(executor, rclpy.create_node('helper'))
+    helper = added(executor, rclpy.create_node('helper'))
     requests = []
     helper.create_subscription(ParameterEvent, '/robot_1/controller/parameter_requests',
                                requests.append, 10)
@@ -301,11 +289,11 @@ def test_supervisor_can_switch_stages_over_the_request_topic(executor):
 def test_coordinated_entry_over_rclpy_the_supervisor_admits_and_the_controller_holds(executor):
     robots = ['robot_1', 'robot_2']
     admission = Parameter('deadlock.admission', value='supervisor')
-    add(executor, SupervisorNode(parameter_overrides=[
+    added(executor, SupervisorNode(parameter_overrides=[
         Parameter('robots', value=robots), admission]))
-    controller = add(executor, ControllerNode(namespace='robot_1', parameter_overrides=[
+    controller = added(executor, ControllerNode(namespace='robot_1', parameter_overrides=[
         admission, Parameter('qp.solver', value='exact')]))
-    helper = add(executor, rclpy.create_node('helper'))
+    helper = added(executor, rclpy.create_node('helper'))
     words, statuses = [], []
     helper.create_subscription(DiagnosticStatus, '/robot_1/admission', words.append, 10)
     helper.create_subscription(DiagnosticStatus, '/robot_1/fcbf_status', statuses.append, 10)

@@ -16,9 +16,8 @@
 
 import itertools
 import math
-import time
 
-from ros_support import require_rclpy
+from ros_support import added, require_rclpy, spin_until
 
 rclpy = require_rclpy()
 
@@ -35,27 +34,15 @@ from wpfcbf_ros.ros.supervisor_node import SupervisorNode  # noqa: E402
 from wpfcbf_ros.ros.unicycle_sim_node import UnicycleSimNode  # noqa: E402
 
 
-def spin_until(executor, predicate, timeout=10.0):
-    end = time.monotonic() + timeout
-    while time.monotonic() < end and not predicate():
-        executor.spin_once(timeout_sec=0.05)
-    return predicate()
-
-
-def add(executor, node):
-    executor.add_node(node)
-    return node
-
-
 def _pairs(msg):
     return [(kv.key, kv.value) for kv in msg.values]
 
 
 def test_the_simulator_takes_a_valid_reset_and_refuses_and_counts_bad_ones(executor):
-    sim = add(executor, UnicycleSimNode(parameter_overrides=[
+    sim = added(executor, UnicycleSimNode(parameter_overrides=[
         Parameter('robots', value=['robot_1', 'robot_2']),
         Parameter('initial_poses', value=[0.5, 0.3, 1.0, -0.5, 0.3, 0.0])]))
-    helper = add(executor, rclpy.create_node('helper'))
+    helper = added(executor, rclpy.create_node('helper'))
     odometry, events = [], []
     helper.create_subscription(Odometry, '/robot_1/odom', odometry.append, 10)
     helper.create_subscription(DiagnosticStatus, '/fleet/events', events.append, 10)
@@ -81,10 +68,10 @@ def test_the_simulator_takes_a_valid_reset_and_refuses_and_counts_bad_ones(execu
 
 
 def test_the_supervisor_restarts_a_reset_robot_and_lists_stale_neighbours(executor):
-    add(executor, SupervisorNode(parameter_overrides=[
+    added(executor, SupervisorNode(parameter_overrides=[
         Parameter('robots', value=['robot_1', 'robot_2']),
         Parameter('switch_transport', value='topic')]))
-    helper = add(executor, rclpy.create_node('helper'))
+    helper = added(executor, rclpy.create_node('helper'))
     requests, fleet = [], []
     helper.create_subscription(ParameterEvent, '/robot_1/controller/parameter_requests',
                                requests.append, 10)
