@@ -119,13 +119,20 @@ def test_dropped_and_delayed_odometry_stop_the_robot_safely(tmp_path):
 
 
 class FleetStatusListener:
-    """Keeps the stale pairs of every /fleet/status, and robot_1's stale neighbours."""
+    """Keeps the stale pairs of every /fleet/status, robot_1's stale neighbours and stops."""
 
     def __init__(self):
         self.listed, self.reported = set(), set()
+        self.stops = []             # (simulated time, reason) of robot_1's stopped statuses
+        self.sim_time = 0.0         # the latest /clock: fault windows are in simulated time
 
     def subscriptions(self):
-        return {'/fleet/status': self.fleet_callback, '/robot_1/fcbf_status': self.callback}
+        return {'/fleet/status': self.fleet_callback, '/robot_1/fcbf_status': self.callback,
+                '/clock': self.clock_callback}
+
+    def clock_callback(self, msg, now):
+        self.sim_time = msg.stamp
+        return []
 
     def timers(self):
         return []
@@ -136,6 +143,8 @@ class FleetStatusListener:
 
     def callback(self, msg, now):
         self.reported.update(msg.stale_neighbours)
+        if msg.qp_status == 'stopped':
+            self.stops.append((self.sim_time, msg.reason))
         return []
 
 
@@ -166,9 +175,10 @@ def test_a_neighbour_whose_odometry_one_reader_loses_drives_on_and_is_not_hit(tm
     assert sum(v != 0.0 for v in moving) > 60              # robot_2 drove on
     assert ('robot_2',) == tuple(sorted(listener.reported))
     assert ('robot_1', 'robot_2') in listener.listed        # the supervisor lists it
-    rows = [r for r in run.observer.rows if r[1] == 'robot_1' and 4.5 < r[0] < 9.0]
-    stopped = [r for r in rows if r[9] == 'stopped']
-    assert (len(stopped) > 30) == (action == 'stop')
+    # Past neighbour_timeout (1 s into the fault) robot_1 stops for robot_2 only with stop.
+    lost = [t for t, reason in listener.stops
+            if 4.5 < t < 9.0 and 'older than neighbour_timeout' in reason]
+    assert (len(lost) > 30) == (action == 'stop'), listener.stops
     assert run.observer.collisions == 0 and run.observer.wall_violations == 0
     assert run.outcome.min_pair_distance >= COLLISION
     assert all(r.converged for r in run.outcome.robots)
