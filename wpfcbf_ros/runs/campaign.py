@@ -35,7 +35,6 @@ from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence
 import numpy as np
 
 from wpfcbf_ros.control.controller import barrier_from_parameters
-from wpfcbf_ros.core.angles import wrap_angle
 from wpfcbf_ros.errors import ParameterError
 from wpfcbf_ros.fleet.admission import planner_from_parameters, virtual_points
 from wpfcbf_ros.fleet.algorithm1 import Algorithm1, resolve_mu_safe
@@ -144,10 +143,8 @@ def run_layout(poses: np.ndarray, config: FleetConfig, duration: float) -> Layou
         collisions += len(report.collisions)
         walls += len(report.wall_violations)
     inside = result.upsilon >= 0.0
-    bounds = config.supervisor['barrier.sigma3'] / weights[:, 1] ** (
-        1.0 / config.supervisor['barrier.p'])
-    errors = np.abs(wrap_angle(sim.poses[:, 2] - result.phi_term))
-    ratio = float(np.max(errors[inside] / bounds[inside], initial=0.0))
+    ratios = record.ratios(sim.poses[:, 2], result.phi_term, weights[:, 1])
+    ratio = float(np.max(ratios[inside], initial=0.0))
     return LayoutResult(arrived, sim.time if arrived else None, collisions, walls, ratio,
                         sim.time, stalls, detours, record.robots_in_g, record.worst_ratio)
 

@@ -50,9 +50,12 @@ class InGRecord:
                mu2: np.ndarray) -> None:
         """Record one control step: each robot's Upsilon, heading, target heading and mu2."""
         self.in_g = upsilon >= 0.0
-        error = np.abs(wrap_angle(phi - phi_term))
-        ratio = error * mu2**self.exponent / self.sigma3
+        ratio = self.ratios(phi, phi_term, mu2)
         np.maximum(self.worst, np.where(self.in_g, ratio, 0.0), out=self.worst)
+
+    def ratios(self, phi: np.ndarray, phi_term: np.ndarray, mu2: np.ndarray) -> np.ndarray:
+        """Return each robot's heading error over its bound ``sigma3 / mu2^(1/p)``."""
+        return np.abs(wrap_angle(phi - phi_term)) / (self.sigma3 / mu2**self.exponent)
 
     @property
     def robots_in_g(self) -> int:
