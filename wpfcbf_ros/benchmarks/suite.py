@@ -100,10 +100,12 @@ def rclpy_available() -> bool:
 
 def _node_row(trigger: str, executor: str, robots: int, seconds: float) -> Dict[str, Any]:
     """Measure the real rclpy nodes in a fresh process (``wpfcbf_ros.ros.latency_probe``)."""
-    out = subprocess.run([sys.executable, '-m', 'wpfcbf_ros.ros.latency_probe', '--trigger',
-                          trigger, '--executor', executor, '--robots', str(robots),
-                          '--seconds', str(seconds)],
-                         check=True, capture_output=True, text=True, timeout=600)
+    command = [sys.executable, '-m', 'wpfcbf_ros.ros.latency_probe', '--trigger', trigger,
+               '--executor', executor, '--robots', str(robots), '--seconds', str(seconds)]
+    out = subprocess.run(command, check=False, capture_output=True, text=True, timeout=600)
+    if out.returncode:
+        raise RuntimeError(f'the node benchmark ({trigger}, {executor}, {robots} robots) '
+                           f'failed with exit code {out.returncode}:\n{out.stderr[-4000:]}')
     return json.loads(out.stdout.strip().splitlines()[-1])
 
 

@@ -26,7 +26,9 @@ the first command that robot's controller published after it. Both times are the
 probe's own scheduling does not enter. It also counts robot_1's commands per second of wall time,
 and reads robot_1's controller process from ``/proc``: CPU seconds per wall second and peak RSS.
 With more robots than the case study has, they start on a random layout (campaign rules). Prints
-one JSON line. Needs rclpy (the ``ros`` extra).
+one JSON line; ``killed_at_stop`` names the nodes that did not end within ``STOP_GRACE`` s of
+SIGTERM. A node that exits during the run, or a robot whose controller never commands, ends the
+probe with an error and that node's log. Needs rclpy (the ``ros`` extra).
 """
 
 import argparse
@@ -36,7 +38,7 @@ from pathlib import Path
 import subprocess
 import tempfile
 import time
-from typing import Any, Dict, List, Tuple
+from typing import Any, Dict, List, Mapping, Tuple
 
 import numpy as np
 import rclpy
@@ -58,6 +60,9 @@ STARTUP_TIMEOUT = 120.0
 #: The probe's queue per topic: deep enough that a busy probe loses no sample.
 QUEUE = 200
 
+#: How long the nodes are given to end on SIGTERM before they are killed (s).
+STOP_GRACE = 20.0
+
 
 def _fleet_file(robots: int, folder: Path) -> Path:
     """Return the case study's parameter file, or a copy of it with ``robots`` robots."""
@@ -76,12 +81,44 @@ def _fleet_file(robots: int, folder: Path) -> Path:
 
 
 def _proc_figures(pid: int) -> Dict[str, float]:
+    """Return a live process's CPU seconds and peak RSS (MiB), from ``/proc``."""
     ticks = os.sysconf('SC_CLK_TCK')
     fields = Path(f'/proc/{pid}/stat').read_text().rsplit(')', 1)[1].split()
     cpu = (int(fields[11]) + int(fields[12])) / ticks          # utime + stime
     status = Path(f'/proc/{pid}/status').read_text().splitlines()
-    peak = next(int(line.split()[1]) for line in status if line.startswith('VmHWM'))
-    return {'cpu_s': cpu, 'peak_rss_mib': peak / 1024.0}
+    peak = [int(line.split()[1]) for line in status if line.startswith('VmHWM')]
+    if not peak:                                               # a zombie has no memory lines
+        raise RuntimeError(f'process {pid} has exited')
+    return {'cpu_s': cpu, 'peak_rss_mib': peak[0] / 1024.0}
+
+
+def _log_tail(path: Path, chars: int = 2000) -> str:
+    return path.read_text(errors='replace')[-chars:] if path.exists() else '(no log)'
+
+
+def _check_alive(procs: Mapping[str, subprocess.Popen], logs: Mapping[str, Path]) -> None:
+    """Raise, with its log, when a node of the fleet has exited during the run."""
+    for fqn, proc in procs.items():
+        if proc.poll() is not None:
+            raise RuntimeError(f'{fqn} exited with code {proc.returncode} during the run; '
+                               f'its log ends:\n{_log_tail(logs[fqn])}')
+
+
+def _stop(procs: Mapping[str, subprocess.Popen], grace: float = STOP_GRACE) -> List[str]:
+    """SIGTERM every node, SIGKILL those still running after ``grace`` s; return those killed."""
+    for proc in procs.values():
+        if proc.poll() is None:
+            proc.terminate()
+    deadline = time.monotonic() + grace
+    killed = []
+    for fqn, proc in procs.items():
+        try:
+            proc.wait(max(0.0, deadline - time.monotonic()))
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.wait()
+            killed.append(fqn)
+    return killed
 
 
 def node_figures(trigger: str = 'timer', robots: int = 6, seconds: float = 20.0,
@@ -101,11 +138,8 @@ def node_figures(trigger: str = 'timer', robots: int = 6, seconds: float = 20.0,
             if spec.executable == 'controller':
                 spec.values['control.trigger'] = trigger
         names = [spec.namespace for spec in plan if spec.namespace]
-        logs = {spec.fqn: (folder / f'{spec.name}_{spec.namespace}.log').open('wb')
-                for spec in plan}
-        procs = {spec.fqn: subprocess.Popen(spec.command(params, folder), stdout=logs[spec.fqn],
-                                            stderr=subprocess.STDOUT)
-                 for spec in plan}
+        logs = {spec.fqn: folder / f'{spec.name}_{spec.namespace}.log' for spec in plan}
+        procs: Dict[str, subprocess.Popen] = {}
         odom_sent: Dict[str, List[int]] = {robot: [] for robot in names}
         cmd_times: Dict[str, List[Tuple[int, int]]] = {robot: [] for robot in names}
         heard: set = set()
@@ -113,6 +147,10 @@ def node_figures(trigger: str = 'timer', robots: int = 6, seconds: float = 20.0,
         rclpy.init()
         node = rclpy.create_node('latency_probe')
         try:
+            for spec in plan:
+                with logs[spec.fqn].open('wb') as log:
+                    procs[spec.fqn] = subprocess.Popen(spec.command(params, folder), stdout=log,
+                                                       stderr=subprocess.STDOUT)
             for robot in names:
                 def odom(msg: Odometry, info: Dict[str, Any], robot: str = robot) -> None:
                     if recording[0]:
@@ -128,6 +166,13 @@ def node_figures(trigger: str = 'timer', robots: int = 6, seconds: float = 20.0,
             deadline = time.monotonic() + STARTUP_TIMEOUT
             while len(heard) < len(names) and time.monotonic() < deadline:
                 rclpy.spin_once(node, timeout_sec=0.01)
+                _check_alive(procs, logs)
+            silent = sorted(set(names) - heard)
+            if silent:
+                raise RuntimeError(
+                    f'no command from {", ".join(silent)} within {STARTUP_TIMEOUT:.0f} s; '
+                    f'{silent[0]}\'s controller log ends:\n'
+                    + _log_tail(logs[f'/{silent[0]}/controller']))
             start = time.monotonic()
             while time.monotonic() < start + warmup:
                 rclpy.spin_once(node, timeout_sec=0.01)
@@ -138,22 +183,19 @@ def node_figures(trigger: str = 'timer', robots: int = 6, seconds: float = 20.0,
             while time.monotonic() < begin + seconds:
                 rclpy.spin_once(node, timeout_sec=0.01)
             wall = time.monotonic() - begin
+            _check_alive(procs, logs)
             after = _proc_figures(pid)
             recording[0] = False
         finally:
             node.destroy_node()
             rclpy.try_shutdown()
-            for proc in procs.values():
-                proc.terminate()
-            for proc in procs.values():
-                proc.wait(20)
-            for log in logs.values():
-                log.close()
-            latencies = np.concatenate([odometry_to_command(odom_sent[r], cmd_times[r])
-                                        for r in names])
-            if not latencies.size:
-                raise RuntimeError('no command heard from the fleet; robot_1 controller said:\n'
-                                   + (folder / 'controller_robot_1.log').read_text()[-2000:])
+            killed = _stop(procs)
+        latencies = np.concatenate([odometry_to_command(odom_sent[r], cmd_times[r])
+                                    for r in names])
+        if not latencies.size:
+            raise RuntimeError('no odometry followed by a command during the run; robot_1\'s '
+                               'controller log ends:\n'
+                               + _log_tail(logs['/robot_1/controller']))
     commands = len(cmd_times['robot_1'])
     ms = 1e-6 * latencies
     return {'trigger': trigger, 'executor': executor, 'robots': robots, 'seconds': seconds,
@@ -162,7 +204,8 @@ def node_figures(trigger: str = 'timer', robots: int = 6, seconds: float = 20.0,
             'latency_p99_ms': float(np.percentile(ms, 99)),
             'control_rate_hz': commands / wall,
             'controller_cpu_per_s': (after['cpu_s'] - before['cpu_s']) / wall,
-            'controller_peak_rss_mib': after['peak_rss_mib']}
+            'controller_peak_rss_mib': after['peak_rss_mib'],
+            'killed_at_stop': killed}
 
 
 def main() -> None:
