@@ -22,14 +22,16 @@ closer than ``collision.distance``) and wall violations (a robot centre outside 
 """
 
 from dataclasses import dataclass
-from typing import Any, Mapping, Sequence, Tuple
+from typing import Any, Mapping, Sequence, Tuple, TYPE_CHECKING
 
 import numpy as np
-from scipy.spatial import cKDTree
 
 from wpfcbf_ros.core.angles import wrap_angle
 from wpfcbf_ros.params.schema import SIMULATOR
 from wpfcbf_ros.params.validate import validate_parameters
+
+if TYPE_CHECKING:
+    from scipy.spatial import cKDTree
 
 __all__ = ['StepReport', 'UnicycleFleet', 'collision_centres']
 
@@ -181,6 +183,9 @@ class UnicycleFleet:
         c = self.collision_centres()
         limit = self.params['collision.distance']
         if self._pairs is None:
+            # scipy.spatial is imported only by fleets this large: it is a third of a node's
+            # start-up (every node imports this module, which small fleets do not need).
+            from scipy.spatial import cKDTree  # noqa: PLC0415
             tree = cKDTree(c)
             close = tree.query_pairs(np.nextafter(limit, 0.0), output_type='ndarray')
             return tuple(map(tuple, close.tolist())), self._nearest_pair(tree, c)
@@ -189,7 +194,7 @@ class UnicycleFleet:
         hit = d < limit
         return tuple(zip(i[hit].tolist(), j[hit].tolist(), strict=True)), float(d.min())
 
-    def _nearest_pair(self, tree: cKDTree, c: np.ndarray) -> float:
+    def _nearest_pair(self, tree: 'cKDTree', c: np.ndarray) -> float:
         """
         Return the smallest distance between points ``c`` of ``tree``.
 
