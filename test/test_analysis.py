@@ -21,7 +21,8 @@ import pytest
 
 from wpfcbf_ros import (heading_bound, lemma1_singular_state, mu_bounds, ParameterError,
                         singular_residual, virtual_point, WeightedPolarBarrier)
-from wpfcbf_ros.core.analysis import boundary_of_g, capacity_warning, fleet_capacity, sample_domain
+from wpfcbf_ros.core.analysis import (boundary_of_g, capacity_warning, fleet_capacity,
+                                      gradient_floor, sample_domain)
 from wpfcbf_ros.core.angles import wrap_angle
 
 CASE = dict(kappa=1.22, sigma1=0.7, sigma2=0.2, sigma3=math.pi / 20, p=4, mu1=1.0, mu2=100.0)
@@ -59,6 +60,21 @@ def test_K_matches_a_brute_force_grid_over_the_band():
     # the sampled minimum is an upper estimate of the true minimum, as is the grid's
     assert out['K'] == pytest.approx(brute, rel=2e-2)
     assert out['K'] <= brute * (1 + 1e-9)
+
+
+@pytest.mark.parametrize('shape, eps1, eps2', [
+    (CASE, 3.0, 0.5), ({**CASE, 'kappa': -1.22}, 1.0, 0.5),
+    ({**CASE, 'sigma1': 0.5, 'sigma2': 0.1}, 0.1, 0.05), ({**CASE, 'kappa': 0.6, 'sigma1': 1.2,
+                                                          'sigma2': 0.5}, 1.0, 0.5),
+])
+def test_the_refined_gradient_floor_is_never_above_a_fine_grid_and_within_its_cell(shape, eps1,
+                                                                                    eps2):
+    b = WeightedPolarBarrier(**shape)
+    refined = gradient_floor(b, eps1, eps2)
+    coarse = gradient_floor(b, eps1, eps2, rounds=0)
+    fine = gradient_floor(b, eps1, eps2, 256, 4096, rounds=0)
+    assert refined <= fine <= coarse
+    assert refined == pytest.approx(fine, rel=1e-5)
 
 
 def test_samples_lie_in_the_band():

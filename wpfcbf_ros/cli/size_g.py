@@ -21,6 +21,7 @@ import sys
 import tempfile
 from typing import Any, Dict, List, Optional, Tuple
 
+from wpfcbf_ros.core.analysis import K_SAMPLING
 from wpfcbf_ros.core.g_sizing import GDesign, GProposal, propose_g
 from wpfcbf_ros.errors import ParameterError
 from wpfcbf_ros.params.rewrite import rewrite_parameter_text
@@ -42,10 +43,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              "input's arena leaves round its G)")
     parser.add_argument('--scale-kappa', action='store_true',
                         help='scale kappa with G (the same shape, larger) instead of keeping it')
-    parser.add_argument('--sampling', type=int, nargs=2, default=(256, 4096),
+    parser.add_argument('--sampling', type=int, nargs=2, default=K_SAMPLING,
                         metavar=('LEVELS', 'ANGLES'),
-                        help='grid of D on which K = min |grad Omega| is found (default: 256 '
-                             '4096, what the supervisor uses for mu_safe)')
+                        help='grid of D on which K = min |grad Omega| is searched before it is '
+                             f'refined (default: {K_SAMPLING[0]} {K_SAMPLING[1]}, what the '
+                             'supervisor uses for mu_safe)')
 
 
 def proposal_for(config: FleetConfig, robots: int, clearance: Optional[float] = None,

@@ -26,6 +26,7 @@ from wpfcbf_ros.core.barrier import virtual_point, WeightedPolarBarrier
 from wpfcbf_ros.errors import ParameterError
 
 __all__ = [
+    'K_SAMPLING',
     'RELIABLE_FRACTION',
     'Capacity',
     'DomainSampling',
@@ -34,6 +35,7 @@ __all__ = [
     'boundary_of_g',
     'capacity_warning',
     'fleet_capacity',
+    'gradient_floor',
     'heading_bound',
     'lemma1_singular_state',
     'mu_bounds',
@@ -88,8 +90,23 @@ def _check_domain(barrier: WeightedPolarBarrier, eps1: float, eps2: float) -> No
                                      f'angular cut, got {k + eps1:.6g}')
 
 
-def sample_domain(barrier: WeightedPolarBarrier, eps1: float, eps2: float, levels: int = 256,
-                  angles: int = 4096) -> DomainSampling:
+def _band_points(barrier: WeightedPolarBarrier, w: np.ndarray,
+                 t: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
+    """Map level ``w`` of Omega and angle ``t`` on the unit p-circle to r (broadcasting)."""
+    ct, st = np.cos(t), np.sin(t)
+    unit = (np.abs(ct) ** barrier.p + np.abs(st) ** barrier.p) ** (1.0 / barrier.p)
+    a = w * ct / unit
+    b = w * st / unit
+    radius = 1.0 + barrier.sigma2 * a
+    theta = barrier.theta0 + barrier.sigma1 * b
+    sgn = math.copysign(1.0, barrier.kappa)
+    rx = radius * np.cos(theta) / barrier.abs_kappa
+    ry = (sgn * radius * np.sin(theta) - 1.0) / barrier.kappa
+    return rx, ry
+
+
+def sample_domain(barrier: WeightedPolarBarrier, eps1: float, eps2: float, levels: int = 64,
+                  angles: int = 1024) -> DomainSampling:
     """
     Sample the band D on a grid of Omega levels times angles on the unit p-circle.
 
@@ -101,20 +118,67 @@ def sample_domain(barrier: WeightedPolarBarrier, eps1: float, eps2: float, level
     k = barrier.abs_kappa
     w = np.linspace(k - eps2, k + eps1, levels)[:, None]
     t = np.linspace(-math.pi, math.pi, angles, endpoint=False)[None, :]
-    ct, st = np.cos(t), np.sin(t)
-    unit = (np.abs(ct) ** barrier.p + np.abs(st) ** barrier.p) ** (1.0 / barrier.p)
-    a = w * ct / unit
-    b = w * st / unit
-    radius = 1.0 + barrier.sigma2 * a
-    theta = barrier.theta0 + barrier.sigma1 * b
-    sgn = math.copysign(1.0, barrier.kappa)
-    rx = radius * np.cos(theta) / k
-    ry = (sgn * radius * np.sin(theta) - 1.0) / barrier.kappa
+    rx, ry = _band_points(barrier, w, t)
     return DomainSampling(rx.ravel(), ry.ravel(), levels, angles)
 
 
+#: The grid (levels, angles) of D on which K = min |grad Omega| is searched before refinement.
+K_SAMPLING = (64, 1024)
+
+#: The gradient floor K: how many of the grid's smallest samples are refined, in how many
+#: rounds, on a local grid of how many points a side (each round shrinks the cell by 8).
+REFINED_CANDIDATES = 8
+REFINE_ROUNDS = 4
+REFINE_POINTS = 17
+
+
+def gradient_floor(barrier: WeightedPolarBarrier, eps1: float, eps2: float,
+                   levels: int = K_SAMPLING[0], angles: int = K_SAMPLING[1],
+                   rounds: int = REFINE_ROUNDS) -> float:
+    """
+    Return K = min over D of |grad Omega|, sampled on a grid of D and refined locally.
+
+    The ``levels x angles`` grid of :func:`sample_domain` is searched first. Around each of its
+    :data:`REFINED_CANDIDATES` smallest samples, a local grid of :data:`REFINE_POINTS` squared
+    points spanning the neighbouring cells (``w`` kept in the band) is searched, ``rounds``
+    times, each time around the best point found and eight times finer. Every point searched
+    lies in D, so K is still an upper estimate of the true minimum; it is never above the
+    grid's, and 64 x 1024 points with 4 rounds resolve the minimum's cell far below a
+    256 x 4096 grid's, in a twentieth of its time.
+    """
+    sampling = sample_domain(barrier, eps1, eps2, levels, angles)
+    grad = barrier.omega_gradient(sampling.rx, sampling.ry)
+    norms = np.hypot(grad[:, 0], grad[:, 1])
+    best = float(norms.min())
+    if rounds <= 0:
+        return best
+    k = barrier.abs_kappa
+    low, high = k - eps2, k + eps1
+    half_w = (high - low) / max(levels - 1, 1)
+    half_t = 2.0 * math.pi / angles
+    picked = np.argsort(norms, kind='stable')[:REFINED_CANDIDATES]
+    w = np.linspace(low, high, levels)[picked // angles]
+    t = np.linspace(-math.pi, math.pi, angles, endpoint=False)[picked % angles]
+    offsets = np.linspace(-1.0, 1.0, REFINE_POINTS)
+    for _ in range(rounds):
+        ws = np.clip(w[:, None, None] + half_w * offsets[None, :, None], low, high)
+        ts = t[:, None, None] + half_t * offsets[None, None, :]
+        ws, ts = np.broadcast_arrays(ws, ts)
+        rx, ry = _band_points(barrier, ws, ts)
+        g = barrier.omega_gradient(rx, ry)
+        local = np.hypot(g[..., 0], g[..., 1]).reshape(len(w), -1)
+        at = np.argmin(local, axis=1)
+        best = min(best, float(local.min()))
+        w = ws.reshape(len(w), -1)[np.arange(len(w)), at]
+        t = ts.reshape(len(t), -1)[np.arange(len(t)), at]
+        half_w /= (REFINE_POINTS - 1) / 2
+        half_t /= (REFINE_POINTS - 1) / 2
+    return best
+
+
 def mu_bounds(barrier: WeightedPolarBarrier, l: float, eps1: float, eps2: float,  # noqa: E741
-              beta: float, levels: int = 256, angles: int = 4096) -> Dict[str, float]:
+              beta: float, levels: int = K_SAMPLING[0],
+              angles: int = K_SAMPLING[1]) -> Dict[str, float]:
     """
     Bounds on the heading weight mu of Theorem 1 and Lemma 3, and the safe weight of eq. 14.
 
@@ -122,8 +186,8 @@ def mu_bounds(barrier: WeightedPolarBarrier, l: float, eps1: float, eps2: float,
     -------
     dict
         ``mu_hat_max = delta_bar sigma3^p / (2 pi)^p``, ``delta_bar = 1 - ((|k| - eps2)/|k|)^p``;
-        ``K = min_D |grad Omega|`` (sampled on ``levels x angles`` points of D, see
-        :func:`sample_domain`); ``omega_min = |k| - eps2``;
+        ``K = min_D |grad Omega|`` (sampled on ``levels x angles`` points of D and refined
+        locally, see :func:`gradient_floor`); ``omega_min = |k| - eps2``;
         ``mu_star = K l sigma3^p omega_min^(p-1) / (beta |k|^p (2 pi)^(p-1))``;
         ``mu_safe = 0.999 min(mu_star, mu_hat_max)``, strictly below the bound of eq. 14;
         and ``delta_bar``, ``levels``, ``angles``.
@@ -133,20 +197,18 @@ def mu_bounds(barrier: WeightedPolarBarrier, l: float, eps1: float, eps2: float,
         raise ParameterError('nid.l', f'expected > 0, got {l!r}')
     if not beta > 1.0:
         raise ParameterError('beta', f'expected > 1, got {beta!r}')
-    sampling = sample_domain(barrier, eps1, eps2, levels, angles)
-    grad = barrier.omega_gradient(sampling.rx, sampling.ry)
-    gradient_floor = float(np.min(np.hypot(grad[:, 0], grad[:, 1])))
+    floor = gradient_floor(barrier, eps1, eps2, levels, angles)
     p, k, s3 = barrier.p, barrier.abs_kappa, barrier.sigma3
     two_pi = 2.0 * math.pi
     delta_bar = 1.0 - ((k - eps2) / k) ** p
     mu_hat_max = delta_bar * s3**p / two_pi**p
     omega_min = k - eps2
-    mu_star = gradient_floor * l * s3**p * omega_min ** (p - 1) / (beta * k**p * two_pi ** (p - 1))
+    mu_star = floor * l * s3**p * omega_min ** (p - 1) / (beta * k**p * two_pi ** (p - 1))
     return {
         'mu_hat_max': mu_hat_max,
         'mu_star': mu_star,
         'mu_safe': MU_SAFE_FRACTION * min(mu_star, mu_hat_max),
-        'K': gradient_floor,
+        'K': floor,
         'omega_min': omega_min,
         'delta_bar': delta_bar,
         'levels': levels,

@@ -31,7 +31,7 @@ from typing import Dict, NamedTuple, Optional, Sequence, Tuple
 import numpy as np
 
 from wpfcbf_ros.core.analysis import (boundary_of_g, Capacity, fleet_capacity, heading_bound,
-                                      mu_bounds, RELIABLE_FRACTION)
+                                      K_SAMPLING, mu_bounds, RELIABLE_FRACTION)
 from wpfcbf_ros.core.barrier import WeightedPolarBarrier
 from wpfcbf_ros.errors import ParameterError
 
@@ -113,7 +113,7 @@ def arena_clearance(box: Sequence[float], arena: Sequence[float]) -> float:
 
 def describe_g(kappa: float, sigma1: float, sigma2: float, sigma3: float, p: int, mu2: float,
                eps1: float, eps2: float, beta: float, safety_distance: float,
-               l: float, sampling: Tuple[int, int] = (256, 4096)) -> GDesign:  # noqa: E741
+               l: float, sampling: Tuple[int, int] = K_SAMPLING) -> GDesign:  # noqa: E741
     """
     Return the capacity, heading bound, mu bounds, boundary radius and box of one G.
 
@@ -173,7 +173,7 @@ def _arena_for(box: Sequence[float], arena: Sequence[float],
 def propose_g(robots: int, kappa: float, sigma1: float, sigma2: float, sigma3: float, p: int,
               mu2: float, eps1: float, eps2: float, beta: float, safety_distance: float,
               l: float, arena: Sequence[float], clearance: Optional[float] = None,  # noqa: E741
-              scale_kappa: bool = False, sampling: Tuple[int, int] = (256, 4096)) -> GProposal:
+              scale_kappa: bool = False, sampling: Tuple[int, int] = K_SAMPLING) -> GProposal:
     """
     Propose sigma1 and sigma2 (and eps1, the arena) so that G reliably holds ``robots``.
 
