@@ -63,12 +63,12 @@ def test_K_matches_a_brute_force_grid_over_the_band():
 
 
 @pytest.mark.parametrize('shape, eps1, eps2', [
-    (CASE, 3.0, 0.5), ({**CASE, 'kappa': -1.22}, 1.0, 0.5),
-    ({**CASE, 'sigma1': 0.5, 'sigma2': 0.1}, 0.1, 0.05), ({**CASE, 'kappa': 0.6, 'sigma1': 1.2,
-                                                          'sigma2': 0.5}, 1.0, 0.5),
+    (CASE, 3.0, 0.5),
+    ({**CASE, 'kappa': -1.22}, 1.0, 0.5),
+    ({**CASE, 'sigma1': 0.5, 'sigma2': 0.1}, 0.1, 0.05),
+    ({**CASE, 'kappa': 0.6, 'sigma1': 1.2, 'sigma2': 0.5}, 1.0, 0.5),
 ])
-def test_the_refined_gradient_floor_is_never_above_a_fine_grid_and_within_its_cell(shape, eps1,
-                                                                                    eps2):
+def test_the_refined_gradient_floor_is_at_or_below_a_fine_grid(shape, eps1, eps2):
     b = WeightedPolarBarrier(**shape)
     refined = gradient_floor(b, eps1, eps2)
     coarse = gradient_floor(b, eps1, eps2, rounds=0)
