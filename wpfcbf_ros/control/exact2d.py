@@ -28,12 +28,13 @@ The feasible candidate of least norm is the optimum; none feasible means infeasi
 """
 
 import functools
-from typing import Optional, Tuple
+from typing import NamedTuple, Optional, Tuple
 
 import numpy as np
 
-__all__ = ['min_norm_2d', 'min_norm_2d_batch', 'min_penalised_2d', 'min_penalised_2d_batch',
-           'min_tracking_soft_2d_batch', 'one_sided']
+__all__ = ['min_norm_2d', 'min_norm_2d_batch', 'min_norm_2d_by_row', 'min_penalised_2d',
+           'min_penalised_2d_batch', 'min_penalised_2d_by_row', 'min_tracking_soft_2d_batch',
+           'one_sided']
 
 
 def one_sided(a: np.ndarray, lower: np.ndarray, upper: np.ndarray):
@@ -106,69 +107,188 @@ def min_penalised_2d(a: np.ndarray, b: float, weight: float, g: np.ndarray, h: n
 PAIR_CHUNK = 256
 
 
+class _Rows(NamedTuple):
+    """Many robots' rows by component, (m, n): ``g0 u0 + g1 u1 >= h``, and their test data."""
+
+    g0: np.ndarray
+    g1: np.ndarray
+    h: np.ndarray
+    scale: np.ndarray
+    violated: np.ndarray
+    margin: np.ndarray
+
+    def take(self, robots: np.ndarray) -> '_Rows':
+        """Return the rows of ``robots`` (k,), repeats allowed."""
+        return _Rows(*(a[:, robots] for a in self))
+
+    def subset(self, robots: np.ndarray) -> '_Rows':
+        """Return the rows of sorted, distinct ``robots``; uncopied when that is every robot."""
+        return self if robots.size == self.h.shape[1] else self.take(robots)
+
+
 def min_norm_2d_batch(g: np.ndarray, h: np.ndarray,
                       tol: float = 1e-9) -> Tuple[np.ndarray, np.ndarray]:
     """
     Solve :func:`min_norm_2d` for many robots at once: ``g`` (n, m, 2), ``h`` (n, m).
 
-    Rows with ``g = 0`` and ``h < 0`` pad robots with fewer rows. The same staged enumeration:
-    robots whose rows all hold at 0; then the projection onto each robot's most violated row
-    (``max h_k / |g_k|`` is a lower bound on ``|u|``, so when that projection is feasible it is
-    the optimum); then the projections onto the other violated rows that this bound leaves
-    possible; then the pairs of each robot's two most violated rows with every row, and then
-    all pairs, each pair a candidate only with non-negative KKT multipliers
-    (``u = l_i g_i + l_j g_j``, ``l >= 0``: a feasible one is optimal), so that feasibility is
-    checked for few candidates; last, for robots still unsolved (in practice the infeasible
-    ones), every pair, in chunks of ``PAIR_CHUNK`` robots. Returns ``u`` (n, 2) and
-    ``feasible`` (n,); ``u`` is 0 where infeasible.
+    :func:`min_norm_2d_by_row` on the same rows (which see).
     """
-    n, m, _ = g.shape
-    norms = np.hypot(g[..., 0], g[..., 1])
+    return min_norm_2d_by_row(np.ascontiguousarray(g[..., 0].T),
+                              np.ascontiguousarray(g[..., 1].T), np.ascontiguousarray(h.T), tol)
+
+
+def min_norm_2d_by_row(g0: np.ndarray, g1: np.ndarray, h: np.ndarray,
+                       tol: float = 1e-9) -> Tuple[np.ndarray, np.ndarray]:
+    """
+    Solve :func:`min_norm_2d` for many robots, row k of robot r being ``g0[k, r] u0 + ...``.
+
+    ``g0``, ``g1``, ``h`` are (m, n): the robots along the last axis, so that every operation
+    runs along the long axis. Rows with ``g = 0`` and ``h < 0`` pad robots with fewer rows.
+    The same staged enumeration: robots whose rows all hold at 0; then the projection onto
+    each robot's most violated row (``max h_k / |g_k|`` is a lower bound on ``|u|``, so when
+    that projection is feasible it is the optimum); then the projections onto the other
+    violated rows that this bound leaves possible; then the pairs of each robot's two most
+    violated rows with every row, and then all pairs, each pair a candidate only with
+    non-negative KKT multipliers (``u = l_i g_i + l_j g_j``, ``l >= 0``: a feasible one is
+    optimal), so that feasibility is checked for few candidates; last, for robots still
+    unsolved (in practice the infeasible ones), every pair, in chunks of ``PAIR_CHUNK``
+    robots. Returns ``u`` (n, 2) and ``feasible`` (n,); ``u`` is 0 where infeasible.
+    """
+    m, n = h.shape
+    norms = np.hypot(g0, g1)
     live = norms > 1e-12
-    infeasible = np.any(~live & (h > tol), axis=1)
-    scale = np.where(live, norms, 1.0)
-    violated = live & (h > tol * norms)
-    margin = -tol * np.maximum(norms, 1.0)
+    infeasible = np.any(~live & (h > tol), axis=0)
+    rows = _Rows(g0, g1, h, np.where(live, norms, 1.0), live & (h > tol * norms),
+                 -tol * np.maximum(norms, 1.0))
     u = np.zeros((n, 2))
-    solved = ~violated.any(axis=1) & ~infeasible
+    solved = ~rows.violated.any(axis=0) & ~infeasible
     rest = np.flatnonzero(~solved & ~infeasible)
     if rest.size:
-        ratio = np.where(violated[rest], h[rest] / scale[rest], -np.inf)
-        worst = np.argmax(ratio, axis=1)
-        gw = g[rest, worst]
-        cand = gw * (h[rest, worst] / scale[rest, worst] ** 2)[:, None]
-        ok = np.all(np.einsum('rjd,rd->rj', g[rest], cand) - h[rest] >= margin[rest], axis=1)
-        u[rest[ok]] = cand[ok]
-        solved[rest[ok]] = True
-        # The projection onto row k has norm ratio_k, so it breaks the worst row w by at
-        # least |g_w| (ratio_w - ratio_k): only rows within the tolerance of w are candidates.
-        left = ~ok
-        gn = scale[rest[left], worst[left]]
-        gap = gn[:, None] * (ratio[left, worst[left], None] - ratio[left])
-        near = violated[rest[left]] & (gap <= 2.0 * tol * np.maximum(gn, 1.0)[:, None])
-        near[np.arange(len(gn)), worst[left]] = False            # tried just above
-        robot, row = np.nonzero(near)
-        robot = rest[left][robot]
-        singles = g[robot, row] * (h[robot, row] / scale[robot, row] ** 2)[:, None]
-        hit, first = _first_feasible(singles, robot, g, h, margin)
-        u[robot[first]] = singles[first]
-        solved[hit] = True
+        _solve_singles(rest, rows, tol, u, solved)
     rest = np.flatnonzero(~solved & ~infeasible)
     if rest.size and m > 2:
-        order = np.argsort(np.where(violated[rest], -h[rest] / scale[rest], np.inf),
-                           axis=1)[:, :2]
-        i = np.repeat(order, m, axis=1)                         # (r, 2m)
-        j = np.tile(np.arange(m), (rest.size, 2))
-        _solve_pairs(rest, i, j, g, h, scale, violated, margin, tol, u, solved, first=True)
+        _solve_worst_pairs(rest, rows, tol, u, solved)
     rest = np.flatnonzero(~solved & ~infeasible)
     if rest.size and m > 2:
         i, j = _row_pairs(m)
-        _solve_pairs(rest, i, j, g, h, scale, violated, margin, tol, u, solved, first=False)
-    rest = np.flatnonzero(~solved & ~infeasible)
-    i, j = _row_pairs(m)
+        _solve_all_pairs(rest, i, j, rows, tol, u, solved)
+    _solve_exhaustive(np.flatnonzero(~solved & ~infeasible), rows, u, solved)
+    return u, solved
+
+
+def _solve_singles(rest: np.ndarray, rows: _Rows, tol: float, u: np.ndarray,
+                   solved: np.ndarray) -> None:
+    """
+    Projections of 0 onto single rows of robots ``rest``; ``u`` and ``solved`` in place.
+
+    First onto each robot's most violated row: a feasible one is the optimum. The projection
+    onto row k has norm ratio_k, so it breaks the worst row w by at least
+    ``|g_w| (ratio_w - ratio_k)``: only rows within the tolerance of w are tried next.
+    """
+    own = rows.subset(rest)
+    ratio = np.where(own.violated, own.h / own.scale, -np.inf)
+    worst = np.argmax(ratio, axis=0)
+    r = np.arange(rest.size)
+    gn = own.scale[worst, r]
+    factor = own.h[worst, r] / gn**2
+    c0, c1 = own.g0[worst, r] * factor, own.g1[worst, r] * factor
+    ok = np.all(own.g0 * c0 + own.g1 * c1 - own.h >= own.margin, axis=0)
+    u[rest[ok], 0], u[rest[ok], 1] = c0[ok], c1[ok]
+    solved[rest[ok]] = True
+    left = np.flatnonzero(~ok)
+    gn = gn[left]
+    gap = gn * (ratio[worst[left], left] - ratio[:, left])
+    near = own.violated[:, left] & (gap <= 2.0 * tol * np.maximum(gn, 1.0))
+    near[worst[left], np.arange(left.size)] = False            # tried just above
+    robot, row = np.nonzero(near.T)
+    robot = left[robot]
+    factor = own.h[row, robot] / own.scale[row, robot] ** 2
+    _take_first(rest[robot], own.g0[row, robot] * factor, own.g1[row, robot] * factor, rows,
+                u, solved)
+
+
+def _solve_worst_pairs(rest: np.ndarray, rows: _Rows, tol: float, u: np.ndarray,
+                       solved: np.ndarray) -> None:
+    """
+    Pairs of each robot's two most violated rows with every row; the first feasible one.
+
+    The candidates are in the order of the robot's first, then second most violated row, each
+    with rows 0 to m - 1; only pairs whose first row is violated at 0 are candidates.
+    """
+    own = rows.subset(rest)
+    order = np.argsort(np.where(own.violated, -own.h / own.scale, np.inf), axis=0)[:2]
+    r = np.arange(rest.size)
+    first = tuple(a[order, r][:, None] for a in own)               # (2, 1, r)
+    robot, c0, c1 = _pair_candidates(first, own, first[4], _worst_row(own), tol)
+    _take_first(rest[robot], c0, c1, rows, u, solved)
+
+
+def _solve_all_pairs(rest: np.ndarray, i: np.ndarray, j: np.ndarray, rows: _Rows, tol: float,
+                     u: np.ndarray, solved: np.ndarray) -> None:
+    """Pairs ``i``, ``j`` (P,) of every robot ``rest``, one row violated; the least norm one."""
+    own = rows.subset(rest)
+    first = tuple(a[i] for a in own)
+    other = tuple(a[j] for a in own)
+    robot, c0, c1 = _pair_candidates(first, other, first[4] | other[4], _worst_row(own), tol)
+    _take_first(rest[robot], c0, c1, rows, u, solved, key=c0 * c0 + c1 * c1)
+
+
+def _worst_row(own: _Rows) -> Tuple[np.ndarray, ...]:
+    """Return g0, g1, h and the margin (r,) of each robot's most violated row."""
+    w = np.argmax(np.where(own.violated, own.h / own.scale, -np.inf), axis=0)
+    r = np.arange(len(w))
+    return tuple(a[w, r] for a in (own.g0, own.g1, own.h, own.margin))
+
+
+def _pair_candidates(first: Tuple[np.ndarray, ...], other: Tuple[np.ndarray, ...],
+                     covered: np.ndarray, worst: Tuple[np.ndarray, ...], tol: float):
+    """
+    Intersections of rows ``first`` and ``other`` (``_Rows`` fields, broadcasting), KKT-checked.
+
+    The robots are on the last axis. Candidates are the pairs ``covered`` with non-negative
+    multipliers that hold the robot's most violated row ``worst``. Returns their robots and
+    components, robot by robot, each robot's in the C order of the other axes.
+    """
+    gi0, gi1, hi, si = first[:4]
+    gj0, gj1, hj, sj = other[:4]
+    det = gi0 * gj1 - gi1 * gj0
+    valid = (np.abs(det) > 1e-12 * si * sj) & covered
+    det = np.where(valid, det, 1.0)
+    c0 = (hi * gj1 - hj * gi1) / det
+    c1 = (gi0 * hj - gj0 * hi) / det
+    lam_i = (c0 * gj1 - c1 * gj0) / det
+    lam_j = (gi0 * c1 - gi1 * c0) / det
+    gw0, gw1, hw, mw = worst
+    holds = c0 * gw0 + c1 * gw1 - hw >= mw
+    keep = np.moveaxis(valid & (lam_i >= -tol) & (lam_j >= -tol) & holds, -1, 0)
+    return np.nonzero(keep)[0], np.moveaxis(c0, -1, 0)[keep], np.moveaxis(c1, -1, 0)[keep]
+
+
+def _take_first(robot: np.ndarray, c0: np.ndarray, c1: np.ndarray, rows: _Rows, u: np.ndarray,
+                solved: np.ndarray, key: Optional[np.ndarray] = None) -> None:
+    """
+    Give each robot its first feasible candidate ``(c0, c1)`` (k,) of ``robot`` (k, sorted).
+
+    With ``key`` (k,), the feasible candidate of least key (the first of them on a tie).
+    ``u`` and ``solved`` are updated in place.
+    """
+    own = rows.take(robot)
+    ok = np.flatnonzero(np.all(own.g0 * c0 + own.g1 * c1 - own.h >= own.margin, axis=0))
+    if key is not None:
+        ok = ok[np.lexsort((ok, key[ok], robot[ok]))]
+    first = ok[np.diff(robot[ok], prepend=-1) != 0]
+    u[robot[first], 0], u[robot[first], 1] = c0[first], c1[first]
+    solved[robot[first]] = True
+
+
+def _solve_exhaustive(rest: np.ndarray, rows: _Rows, u: np.ndarray, solved: np.ndarray) -> None:
+    """Every pair of robots ``rest``, in chunks of ``PAIR_CHUNK``: the least norm feasible one."""
+    i, j = _row_pairs(rows.h.shape[0])
     for start in range(0, rest.size, PAIR_CHUNK):
         chunk = rest[start:start + PAIR_CHUNK]
-        gs, hs, ns, vs, ms = g[chunk], h[chunk], scale[chunk], violated[chunk], margin[chunk]
+        own = rows.take(chunk)
+        gs = np.stack((own.g0.T, own.g1.T), axis=-1)
+        hs, ns, vs, ms = own.h.T, own.scale.T, own.violated.T, own.margin.T
         det = gs[:, i, 0] * gs[:, j, 1] - gs[:, i, 1] * gs[:, j, 0]
         valid = (np.abs(det) > 1e-12 * ns[:, i] * ns[:, j]) & (vs[:, i] | vs[:, j])
         det = np.where(valid, det, 1.0)
@@ -181,7 +301,6 @@ def min_norm_2d_batch(g: np.ndarray, h: np.ndarray,
         found = np.isfinite(size[np.arange(len(chunk)), best])
         u[chunk[found]] = pairs[found, best[found]]
         solved[chunk[found]] = True
-    return u, solved
 
 
 @functools.lru_cache(maxsize=64)
@@ -192,61 +311,27 @@ def _row_pairs(m: int) -> Tuple[np.ndarray, np.ndarray]:
     return i, j
 
 
-def _first_feasible(cand, robot, g, h, margin, key=None):
-    """
-    Pick one feasible candidate per robot among candidates ``cand`` (k, 2) of ``robot`` (k,).
-
-    ``robot`` is sorted; the pick is the first feasible candidate of each robot, or, with
-    ``key`` (k,), the one of least key (the first of them on a tie). Returns the robots found
-    and the candidates' indices.
-    """
-    values = np.einsum('kd,kmd->km', cand, g[robot]) - h[robot]
-    ok = np.flatnonzero(np.all(values >= margin[robot], axis=1))
-    if key is not None:
-        ok = ok[np.lexsort((ok, key[ok], robot[ok]))]
-    hit, first = np.unique(robot[ok], return_index=True)
-    return hit, ok[first]
-
-
-def _solve_pairs(rest, i, j, g, h, scale, violated, margin, tol, u, solved, first):
-    """
-    Intersections of rows ``i`` and ``j`` of robots ``rest`` (r,), KKT-checked.
-
-    ``i``, ``j`` are (r, P), or (P,) for the same pairs for every robot. Candidates are the
-    pairs with non-negative multipliers and a row violated at 0 (with ``first``, row i) that
-    hold the robot's most violated row; a robot takes its first feasible candidate (``first``)
-    or its feasible candidate of least norm. ``u`` and ``solved`` are updated in place.
-    """
-    gs, hs, ss, vs = g[rest], h[rest], scale[rest], violated[rest]
-    rows = np.arange(rest.size)[:, None] if i.ndim == 2 else slice(None)
-    gi, gj, hi, hj = gs[rows, i], gs[rows, j], hs[rows, i], hs[rows, j]
-    det = gi[..., 0] * gj[..., 1] - gi[..., 1] * gj[..., 0]
-    covered = vs[rows, i] if first else vs[rows, i] | vs[rows, j]
-    valid = (np.abs(det) > 1e-12 * ss[rows, i] * ss[rows, j]) & covered
-    det = np.where(valid, det, 1.0)
-    c0 = (hi * gj[..., 1] - hj * gi[..., 1]) / det
-    c1 = (gi[..., 0] * hj - gj[..., 0] * hi) / det
-    lam_i = (c0 * gj[..., 1] - c1 * gj[..., 0]) / det
-    lam_j = (gi[..., 0] * c1 - gi[..., 1] * c0) / det
-    w = np.argmax(np.where(vs, hs / ss, -np.inf), axis=1)
-    r = np.arange(rest.size)
-    gw, hw, mw = gs[r, w], hs[r, w, None], margin[rest, w, None]
-    holds = c0 * gw[:, :1] + c1 * gw[:, 1:] - hw >= mw
-    robot, pair = np.nonzero(valid & (lam_i >= -tol) & (lam_j >= -tol) & holds)
-    picked = np.stack((c0[robot, pair], c1[robot, pair]), axis=-1)
-    key = None if first else np.einsum('kd,kd->k', picked, picked)
-    hit, chosen = _first_feasible(picked, rest[robot], g, h, margin, key)
-    u[hit] = picked[chosen]
-    solved[hit] = True
-
-
 def min_penalised_2d_batch(a: np.ndarray, b: np.ndarray, weight: float, g: np.ndarray,
                            h: np.ndarray,
                            tol: float = 1e-9) -> Tuple[np.ndarray, np.ndarray]:
     """
     Solve :func:`min_penalised_2d` for many robots: ``a`` (n, 2), ``b`` (n,), rows as above.
 
-    ``weight`` is a number or one per robot (n,).
+    ``weight`` is a number or one per robot (n,); :func:`min_penalised_2d_by_row` on the same
+    rows.
+    """
+    return min_penalised_2d_by_row(a, b, weight, np.ascontiguousarray(g[..., 0].T),
+                                   np.ascontiguousarray(g[..., 1].T),
+                                   np.ascontiguousarray(h.T), tol)
+
+
+def min_penalised_2d_by_row(a: np.ndarray, b: np.ndarray, weight: float, g0: np.ndarray,
+                            g1: np.ndarray, h: np.ndarray,
+                            tol: float = 1e-9) -> Tuple[np.ndarray, np.ndarray]:
+    """
+    Solve :func:`min_penalised_2d` for many robots, rows (m, n) as in :func:`min_norm_2d_by_row`.
+
+    ``a`` (n, 2), ``b`` (n,); ``weight`` is a number or one per robot (n,).
     """
     w = np.asarray(weight, dtype=float)
     u_star = (w * b / (1.0 + w * np.einsum('nd,nd->n', a, a)))[:, None] * a
@@ -260,11 +345,9 @@ def min_penalised_2d_batch(a: np.ndarray, b: np.ndarray, weight: float, g: np.nd
     m[:, 0, 0] = 1.0 / l11
     m[:, 0, 1] = -l21 / (l11 * l22)
     m[:, 1, 1] = 1.0 / l22
-    g0, g1 = g[..., 0], g[..., 1]
-    gz = np.empty_like(g)                          # g L^-T, with (L^-T)_10 = 0
-    gz[..., 0] = g0 * m[:, None, 0, 0]
-    gz[..., 1] = g0 * m[:, None, 0, 1] + g1 * m[:, None, 1, 1]
-    z, ok = min_norm_2d_batch(gz, h - (g0 * u_star[:, None, 0] + g1 * u_star[:, None, 1]), tol)
+    # g L^-T, with (L^-T)_10 = 0
+    z, ok = min_norm_2d_by_row(g0 * m[:, 0, 0], g0 * m[:, 0, 1] + g1 * m[:, 1, 1],
+                               h - (g0 * u_star[:, 0] + g1 * u_star[:, 1]), tol)
     return u_star + np.einsum('nde,ne->nd', m, z), ok
 
 

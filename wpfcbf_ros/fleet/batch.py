@@ -34,7 +34,7 @@ from scipy.spatial import cKDTree
 from wpfcbf_ros.control.controller import barrier_from_parameters
 from wpfcbf_ros.control.deadlock import (activation_reach, choose_senses, DETOUR,
                                          detour_commands, HOLD, STATES, StallDetector)
-from wpfcbf_ros.control.exact2d import min_norm_2d_batch, min_penalised_2d_batch
+from wpfcbf_ros.control.exact2d import min_norm_2d_by_row, min_penalised_2d_by_row
 from wpfcbf_ros.control.exact_qp import ExactQp
 from wpfcbf_ros.control.holding import hold_commands
 from wpfcbf_ros.control.ladder import FCBF_WEIGHT, ROW_TOLERANCE, STATUSES
@@ -147,12 +147,14 @@ class FleetController:
         """
         Return every robot's safety rows that the actuator limits do not already imply, padded.
 
-        Rows (n, K, 2), right-hand sides (n, K), neighbour counts (n,) and the squared
-        distance to the nearest neighbour (n,; inf without one). A row ``g u >= h`` with
-        ``h <= -support(g)`` holds, with a margin, for every command the (always hard) actuator
-        rows admit, so it can never be active, nor its line hold a feasible candidate: it is
-        left out, which does not change any solution and narrows every robot's rows to the
-        nearby neighbours (beyond :func:`implied_distance` every row is left out unbuilt).
+        Rows by component and right-hand sides, each (K, n) (row k of robot r in column r),
+        neighbour counts (n,) and whether a neighbour is within the activation reach (n,). A
+        row ``g u >= h`` with ``h <= -support(g)`` holds, with a margin, for every command the
+        (always hard) actuator rows admit, so it can never be active, nor its line hold a
+        feasible candidate: it is left out, which does not change any solution and narrows
+        every robot's rows to the nearby neighbours (beyond :func:`implied_distance` every row
+        is left out unbuilt). Only the pairs within that distance or the reach are ordered by
+        robot; :meth:`_robot_pairs` finds the others of one robot.
         """
         p = self.params
         n = len(r)
@@ -163,12 +165,19 @@ class FleetController:
         x, y = r[:, 0], r[:, 1]
         dx, dy = x[i] - x[j], y[i] - y[j]            # each pair once; reversed, -dx exactly
         squared = dx * dx + dy * dy
-        src = np.concatenate((i, j))
-        counts = np.bincount(src, minlength=n)
+        self._all_pairs = (i, j, dx, dy, squared)
+        counts = np.bincount(i, minlength=n) + np.bincount(j, minlength=n)
+        reach = activation_reach(p)
+        cut = np.flatnonzero(squared <= max(self._implied_beyond, reach) ** 2)
+        src = np.concatenate((i[cut], j[cut]))
         order = np.argsort(src.astype(np.min_scalar_type(n)), kind='stable')
         src = src[order]
-        dx, dy = np.concatenate((dx, -dx))[order], np.concatenate((dy, -dy))[order]
-        squared = np.concatenate((squared, squared))[order]
+        dx = np.concatenate((dx[cut], -dx[cut]))[order]
+        dy = np.concatenate((dy[cut], -dy[cut]))[order]
+        squared = np.concatenate((squared[cut], squared[cut]))[order]
+        self._pairs = (src, dx, dy, squared)
+        close = np.zeros(n, dtype=bool)
+        close[src[squared <= reach**2]] = True
         near = np.flatnonzero(squared <= self._implied_beyond ** 2)
         rows, rhs = self._safety_rows(dx[near], dy[near], squared[near], cos_phi[src[near]],
                                       sin_phi[src[near]])
@@ -177,15 +186,40 @@ class FleetController:
         kept = np.bincount(robots, minlength=n)
         width = max(1, int(kept.max(initial=0)))
         slot = np.arange(len(robots)) - np.repeat(np.cumsum(kept) - kept, kept)
-        g = np.zeros((n, width, 2))
-        h = np.full((n, width), _PAD)
-        g[robots, slot] = rows[keep]
-        h[robots, slot] = rhs[keep]
-        nearest = np.full(n, np.inf)
-        np.minimum.at(nearest, src, squared)
-        self._pairs = (src, dx, dy, squared)
-        self._starts = np.cumsum(counts) - counts
-        return g, h, counts, nearest
+        g0, g1 = np.zeros((width, n)), np.zeros((width, n))
+        h = np.full((width, n), _PAD)
+        g0[slot, robots], g1[slot, robots] = rows[keep, 0], rows[keep, 1]
+        h[slot, robots] = rhs[keep]
+        return g0, g1, h, counts, close
+
+    def _robot_pairs(self, robot: int):
+        """Return one robot's differences to every neighbour and their squared norms."""
+        i, j, dx, dy, squared = self._all_pairs
+        first, second = np.flatnonzero(i == robot), np.flatnonzero(j == robot)
+        return (np.concatenate((dx[first], -dx[second])), np.concatenate((dy[first], -dy[second])),
+                np.concatenate((squared[first], squared[second])))
+
+    def _rows(self, lie: np.ndarray, b: np.ndarray, safety, r: np.ndarray, c: np.ndarray,
+              s: np.ndarray) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """
+        Return the rows of robots at ``r`` (k, 2), headings' cos and sin ``c``, ``s`` (k,).
+
+        ``g0``, ``g1``, ``h``, each (m, k): the FCBF row (``lie`` (k, 2), ``b`` (k,)), the
+        ``safety`` rows (``g0``, ``g1``, ``h``, each (K, k)), the walls and the actuators.
+        """
+        p = self.params
+        l = p['nid.l']  # noqa: E741
+        k = len(b)
+        parts = [(lie[None, :, 0], lie[None, :, 1], b[None]), tuple(safety)]
+        if p['arena.enabled']:
+            nid = np.stack((np.stack((c, -l * s), -1), np.stack((s, l * c), -1)), axis=1)
+            walls = -(WALL_NORMALS @ nid)
+            parts.append((walls[..., 0].T, walls[..., 1].T,
+                          -p['arena.gamma'] * (self._wall_offsets - p['arena.margin']
+                                               - r @ WALL_NORMALS.T).T))
+        parts.append(tuple(np.broadcast_to(a[:, None], (4, k)) for a in
+                           (self._actuator_g[:, 0], self._actuator_g[:, 1], self._actuator_h)))
+        return tuple(np.concatenate(part, axis=0) for part in zip(*parts, strict=True))
 
     def compute(self, poses: np.ndarray, mu1: Optional[np.ndarray] = None,
                 mu2: Optional[np.ndarray] = None,
@@ -221,19 +255,9 @@ class FleetController:
         lie = state.lie
         upsilon = state.value
         b = -p['fcbf.gamma'] * np.sign(upsilon) * np.abs(upsilon) ** p['fcbf.rho']
-        safety_g, safety_h, counts, nearest = self._neighbour_rows(r, cos_phi, sin_phi, finite)
-        c, s = cos_phi[ids], sin_phi[ids]
-        nid = np.stack((np.stack((c, -l * s), -1), np.stack((s, l * c), -1)), axis=1)
-        parts_g = [lie[:, None, :], safety_g[ids]]
-        parts_h = [b[:, None], safety_h[ids]]
-        if p['arena.enabled']:
-            parts_g.append(-(WALL_NORMALS @ nid))
-            parts_h.append(-p['arena.gamma'] * (self._wall_offsets - p['arena.margin']
-                                                - ra @ WALL_NORMALS.T))
-        parts_g.append(np.broadcast_to(self._actuator_g, (len(ids), 4, 2)))
-        parts_h.append(np.broadcast_to(self._actuator_h, (len(ids), 4)))
-        g = np.concatenate(parts_g, axis=1)
-        h = np.concatenate(parts_h, axis=1)
+        *safety, counts, close = self._neighbour_rows(r, cos_phi, sin_phi, finite)
+        g0, g1, h = self._rows(lie, b, [a[:, ids] for a in safety], ra, cos_phi[ids],
+                               sin_phi[ids])
         if self._detector is None or len(self._detector.best) != n:
             self._detector = StallDetector(n, p)
         full_upsilon = np.zeros(n)
@@ -241,8 +265,7 @@ class FleetController:
         reach = activation_reach(p)
         held = np.zeros(n, dtype=bool) if hold is None or self.entry is None else \
             np.asarray(hold[0], dtype=bool)
-        deadlock = self._detector.update(full_upsilon, (nearest <= reach**2) & ~held
-                                         ).astype(np.int8)
+        deadlock = self._detector.update(full_upsilon, close & ~held).astype(np.int8)
         self._detector.best[held] = -np.inf       # a fresh window from admission on
         deadlock[held] = HOLD
         deadlock[~active] = 0
@@ -255,7 +278,7 @@ class FleetController:
             k = np.flatnonzero(held[ids])
             uk, okk, sk = hold_commands(self.entry, ra[k], pa[k], np.asarray(hold[1])[ids[k]],
                                         np.asarray(hold[2])[ids[k]],
-                                        nearest[ids[k]] <= reach**2, g[k, 1:], h[k, 1:], p)
+                                        close[ids[k]], *_hard_rows(g0, g1, h, k), p)
             hit = k[okk]
             u[hit], ok[hit], slack[hit], status[hit] = uk[okk], True, sk[okk], 0
         if detour.any():
@@ -263,26 +286,26 @@ class FleetController:
             grad = self.barrier.omega_gradient(ra[d, 0], ra[d, 1])
             self._choose_senses(ids[d], grad, reach)
             ud, okd, sd = detour_commands(grad, pa[d], self._detector.sense[ids[d]],
-                                          nearest[ids[d]] <= reach**2, lie[d], b[d], g[d, 1:],
-                                          h[d, 1:], p)
+                                          close[ids[d]], lie[d], b[d],
+                                          *_hard_rows(g0, g1, h, d), p)
             hit = d[okd]
             u[hit], ok[hit], slack[hit] = ud[okd], True, sd[okd]
             status[hit] = np.where(slack[hit] > ROW_TOLERANCE, 1, 0)
         # The FCBF row asking more than the actuators can give: the all-hard rung is infeasible.
         maybe = np.flatnonzero(~ok & (b <= self._support(lie) + 1e-9 * (1.0 + np.abs(b))))
-        u[maybe], ok[maybe] = min_norm_2d_batch(g[maybe], h[maybe])
+        u[maybe], ok[maybe] = min_norm_2d_by_row(g0[:, maybe], g1[:, maybe], h[:, maybe])
         status[maybe[ok[maybe]]] = 0
         rest = np.flatnonzero(~ok)
         if rest.size:
-            u1, ok1 = min_penalised_2d_batch(lie[rest], b[rest], FCBF_WEIGHT, g[rest, 1:],
-                                             h[rest, 1:])
+            u1, ok1 = min_penalised_2d_by_row(lie[rest], b[rest], FCBF_WEIGHT, g0[1:, rest],
+                                              g1[1:, rest], h[1:, rest])
             hit = rest[ok1]
             u[hit] = u1[ok1]
             status[hit] = 1
             slack[hit] = np.maximum(0.0, b[hit] - np.einsum('nd,nd->n', lie[hit], u[hit]))
             for k in rest[~ok1]:
-                u[k], status[k], slack[k] = self._safety_relaxed(int(ids[k]), g[k], h[k],
-                                                                 counts[ids[k]], pa[k])
+                u[k], status[k], slack[k] = self._safety_relaxed(
+                    int(ids[k]), np.stack((g0[:, k], g1[:, k]), axis=-1), h[:, k], pa[k])
         out_u = np.zeros((n, 2))
         out_u[ids] = u
         out_status = np.full(n, 3, dtype=np.int8)
@@ -307,15 +330,18 @@ class FleetController:
             grad[started], self._detector.sense[starting], self.params['deadlock.outward'],
             np.searchsorted(starting, src[near]), diff / np.sqrt(squared[near])[:, None])
 
-    def _safety_relaxed(self, robot: int, g: np.ndarray, h: np.ndarray, count: int,
-                        phi: float):
+    def _safety_relaxed(self, robot: int, g: np.ndarray, h: np.ndarray, phi: float):
         """Rung 3 for one robot, exactly (every safety row): command, status, slack."""
         width = g.shape[0] - 1 - 4 - (4 if self.params['arena.enabled'] else 0)
-        _, dx, dy, squared = self._pairs
-        mine = slice(self._starts[robot], self._starts[robot] + count)
-        safety = self._safety_rows(dx[mine], dy[mine], squared[mine], np.cos(phi), np.sin(phi))
+        dx, dy, squared = self._robot_pairs(robot)
+        safety = self._safety_rows(dx, dy, squared, np.cos(phi), np.sin(phi))
         walls = (g[1 + width:5 + width], h[1 + width:5 + width]) \
             if self.params['arena.enabled'] else None
         act = self._actuator_g[:2], self._actuator_h[:2], -self._actuator_h[2:]
         sol = self._fallback.solve((g[0], h[0]), safety, walls, act)
         return sol.u, STATUSES.index(sol.status), sol.fcbf_slack
+
+
+def _hard_rows(g0: np.ndarray, g1: np.ndarray, h: np.ndarray, robots: np.ndarray):
+    """Return the rows but the FCBF one of ``robots`` as ``g`` (k, m - 1, 2), ``h`` (k, m - 1)."""
+    return np.stack((g0[1:, robots].T, g1[1:, robots].T), axis=-1), h[1:, robots].T
