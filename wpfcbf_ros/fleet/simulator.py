@@ -177,7 +177,12 @@ class UnicycleFleet:
         return collision_centres(self.poses, self.params['collision.offset'])
 
     def collisions(self) -> Tuple[Tuple[Tuple[int, int], ...], float]:
-        """Pairs closer than ``collision.distance`` and the smallest pair distance."""
+        """
+        Pairs closer than ``collision.distance`` and the smallest pair distance.
+
+        In a large fleet the pairs are searched only when the smallest distance is not clearly
+        above the limit.
+        """
         if len(self.names) < 2:
             return (), float('inf')
         c = self.collision_centres()
@@ -187,8 +192,11 @@ class UnicycleFleet:
             # start-up (every node imports this module, which small fleets do not need).
             from scipy.spatial import cKDTree  # noqa: PLC0415
             tree = cKDTree(c)
+            nearest = self._nearest_pair(tree, c)
+            if nearest > limit * (1.0 + 1e-9):           # far beyond rounding: no pair closer
+                return (), nearest
             close = tree.query_pairs(np.nextafter(limit, 0.0), output_type='ndarray')
-            return tuple(map(tuple, close.tolist())), self._nearest_pair(tree, c)
+            return tuple(map(tuple, close.tolist())), nearest
         i, j = self._pairs
         d = np.hypot(*(c[i] - c[j]).T)
         hit = d < limit
