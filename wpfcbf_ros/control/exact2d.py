@@ -272,8 +272,8 @@ def _take_first(robot: np.ndarray, c0: np.ndarray, c1: np.ndarray, rows: _Rows, 
     With ``key`` (k,), the feasible candidate of least key (the first of them on a tie).
     ``u`` and ``solved`` are updated in place.
     """
-    own = rows.take(robot)
-    ok = np.flatnonzero(np.all(own.g0 * c0 + own.g1 * c1 - own.h >= own.margin, axis=0))
+    g0, g1, h, margin = (a[:, robot] for a in (rows.g0, rows.g1, rows.h, rows.margin))
+    ok = np.flatnonzero(np.all(g0 * c0 + g1 * c1 - h >= margin, axis=0))
     if key is not None:
         ok = ok[np.lexsort((ok, key[ok], robot[ok]))]
     first = ok[np.diff(robot[ok], prepend=-1) != 0]

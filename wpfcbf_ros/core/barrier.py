@@ -210,7 +210,11 @@ class WeightedPolarBarrier:
 
     def omega_gradient(self, rx: ArrayLike, ry: ArrayLike) -> np.ndarray:
         """Return grad Omega(r), shape (..., 2); zero where Omega = 0."""
-        a, b, grad_a, grad_b = self._polar_terms(rx, ry)
+        return self._omega_gradient(*self._polar_terms(rx, ry))
+
+    def _omega_gradient(self, a: np.ndarray, b: np.ndarray, grad_a: np.ndarray,
+                        grad_b: np.ndarray) -> np.ndarray:
+        """Return grad Omega from the polar terms :meth:`_polar_terms` returns."""
         p = self.p
         norm = (a**p + b**p) ** (1.0 / p)
         safe = np.where(norm > 0.0, norm, 1.0)
@@ -225,8 +229,9 @@ class WeightedPolarBarrier:
         Where grad Omega vanishes (Omega = 0, the set's centre) the radial direction of the
         polar map, grad R_G, is used instead.
         """
-        g = self.omega_gradient(rx, ry)
-        _, _, grad_a, _ = self._polar_terms(rx, ry)
+        terms = self._polar_terms(rx, ry)
+        g = self._omega_gradient(*terms)
+        grad_a = terms[2]
         degenerate = np.hypot(g[..., 0], g[..., 1]) <= 1e-12
         g = np.where(degenerate[..., None], grad_a, g)
         return np.arctan2(g[..., 1], g[..., 0])
