@@ -148,12 +148,13 @@ class FleetController:
         Return every robot's safety rows that the actuator limits do not already imply, padded.
 
         Rows by component and right-hand sides, each (K, n) (row k of robot r in column r),
-        neighbour counts (n,) and whether a neighbour is within the activation reach (n,). A
-        row ``g u >= h`` with ``h <= -support(g)`` holds, with a margin, for every command the
-        (always hard) actuator rows admit, so it can never be active, nor its line hold a
-        feasible candidate: it is left out, which does not change any solution and narrows
-        every robot's rows to the nearby neighbours (beyond :func:`implied_distance` every row
-        is left out unbuilt). Only the pairs within that distance or the reach are ordered by
+        each robot's count of rows (its first ones; the others pad) (n,), neighbour counts (n,)
+        and whether a neighbour is within the activation reach (n,). A row ``g u >= h`` with
+        ``h <= -support(g)`` holds, with a margin, for every command the (always hard)
+        actuator rows admit, so it can never be active, nor its line hold a feasible
+        candidate: it is left out, which does not change any solution and narrows every
+        robot's rows to the nearby neighbours (beyond :func:`implied_distance` every row is
+        left out unbuilt). Only the pairs within that distance or the reach are ordered by
         robot; :meth:`_robot_pairs` finds the others of one robot.
         """
         p = self.params
@@ -190,7 +191,7 @@ class FleetController:
         h = np.full((width, n), _PAD)
         g0[slot, robots], g1[slot, robots] = rows[keep, 0], rows[keep, 1]
         h[slot, robots] = rhs[keep]
-        return g0, g1, h, counts, close
+        return (g0, g1, h, kept), counts, close
 
     def _robot_pairs(self, robot: int):
         """Return one robot's differences to every neighbour and their squared norms."""
@@ -205,21 +206,33 @@ class FleetController:
         Return the rows of robots at ``r`` (k, 2), headings' cos and sin ``c``, ``s`` (k,).
 
         ``g0``, ``g1``, ``h``, each (m, k): the FCBF row (``lie`` (k, 2), ``b`` (k,)), the
-        ``safety`` rows (``g0``, ``g1``, ``h``, each (K, k)), the walls and the actuators.
+        ``safety`` rows (``g0``, ``g1``, ``h``, each (K, k), and each robot's count (k,)),
+        the walls the actuator limits do not imply (left out as the safety rows are, after
+        each robot's safety rows, padded), and the actuators.
+        """
+        g0, g1, h, kept = safety
+        if self.params['arena.enabled']:
+            g0, g1, h = _append_rows((g0, g1, h), kept, *self._wall_rows(r, c, s))
+        k = len(b)
+        actuators = (np.broadcast_to(a[:, None], (4, k)) for a in
+                     (self._actuator_g[:, 0], self._actuator_g[:, 1], self._actuator_h))
+        return tuple(np.concatenate((first[None], block, last), axis=0) for first, block, last
+                     in zip((lie[:, 0], lie[:, 1], b), (g0, g1, h), actuators, strict=True))
+
+    def _wall_rows(self, r: np.ndarray, c: np.ndarray, s: np.ndarray):
+        """
+        Return the wall rows of robots at ``r`` (k, 2) and which ones to keep.
+
+        ``g`` (k, 4, 2), ``h`` (k, 4) and ``keep`` (k, 4): the rows the actuator limits do not
+        imply (as :meth:`_neighbour_rows` judges them).
         """
         p = self.params
         l = p['nid.l']  # noqa: E741
-        k = len(b)
-        parts = [(lie[None, :, 0], lie[None, :, 1], b[None]), tuple(safety)]
-        if p['arena.enabled']:
-            nid = np.stack((np.stack((c, -l * s), -1), np.stack((s, l * c), -1)), axis=1)
-            walls = -(WALL_NORMALS @ nid)
-            parts.append((walls[..., 0].T, walls[..., 1].T,
-                          -p['arena.gamma'] * (self._wall_offsets - p['arena.margin']
-                                               - r @ WALL_NORMALS.T).T))
-        parts.append(tuple(np.broadcast_to(a[:, None], (4, k)) for a in
-                           (self._actuator_g[:, 0], self._actuator_g[:, 1], self._actuator_h)))
-        return tuple(np.concatenate(part, axis=0) for part in zip(*parts, strict=True))
+        nid = np.stack((np.stack((c, -l * s), -1), np.stack((s, l * c), -1)), axis=1)
+        g = -(WALL_NORMALS @ nid)
+        h = -p['arena.gamma'] * (self._wall_offsets - p['arena.margin'] - r @ WALL_NORMALS.T)
+        support = self._support(g.reshape(-1, 2)).reshape(h.shape)
+        return g, h, h > -support - IMPLIED_MARGIN * (1.0 + np.abs(h))
 
     def compute(self, poses: np.ndarray, mu1: Optional[np.ndarray] = None,
                 mu2: Optional[np.ndarray] = None,
@@ -255,8 +268,8 @@ class FleetController:
         lie = state.lie
         upsilon = state.value
         b = -p['fcbf.gamma'] * np.sign(upsilon) * np.abs(upsilon) ** p['fcbf.rho']
-        *safety, counts, close = self._neighbour_rows(r, cos_phi, sin_phi, finite)
-        g0, g1, h = self._rows(lie, b, [a[:, ids] for a in safety], ra, cos_phi[ids],
+        safety, counts, close = self._neighbour_rows(r, cos_phi, sin_phi, finite)
+        g0, g1, h = self._rows(lie, b, [a[..., ids] for a in safety], ra, cos_phi[ids],
                                sin_phi[ids])
         if self._detector is None or len(self._detector.best) != n:
             self._detector = StallDetector(n, p)
@@ -304,8 +317,8 @@ class FleetController:
             status[hit] = 1
             slack[hit] = np.maximum(0.0, b[hit] - np.einsum('nd,nd->n', lie[hit], u[hit]))
             for k in rest[~ok1]:
-                u[k], status[k], slack[k] = self._safety_relaxed(
-                    int(ids[k]), np.stack((g0[:, k], g1[:, k]), axis=-1), h[:, k], pa[k])
+                u[k], status[k], slack[k] = self._safety_relaxed(int(ids[k]), lie[k], b[k],
+                                                                 ra[k], pa[k])
         out_u = np.zeros((n, 2))
         out_u[ids] = u
         out_status = np.full(n, 3, dtype=np.int8)
@@ -330,16 +343,39 @@ class FleetController:
             grad[started], self._detector.sense[starting], self.params['deadlock.outward'],
             np.searchsorted(starting, src[near]), diff / np.sqrt(squared[near])[:, None])
 
-    def _safety_relaxed(self, robot: int, g: np.ndarray, h: np.ndarray, phi: float):
-        """Rung 3 for one robot, exactly (every safety row): command, status, slack."""
-        width = g.shape[0] - 1 - 4 - (4 if self.params['arena.enabled'] else 0)
+    def _safety_relaxed(self, robot: int, lie: np.ndarray, b: float, r: np.ndarray,
+                        phi: float):
+        """Rung 3 for one robot, exactly (every safety row and wall): command, status, slack."""
+        c, s = np.cos(phi), np.sin(phi)
         dx, dy, squared = self._robot_pairs(robot)
-        safety = self._safety_rows(dx, dy, squared, np.cos(phi), np.sin(phi))
-        walls = (g[1 + width:5 + width], h[1 + width:5 + width]) \
-            if self.params['arena.enabled'] else None
+        safety = self._safety_rows(dx, dy, squared, c, s)
+        walls = None
+        if self.params['arena.enabled']:
+            g, h, _ = self._wall_rows(r[None], np.array([c]), np.array([s]))
+            walls = g[0], h[0]
         act = self._actuator_g[:2], self._actuator_h[:2], -self._actuator_h[2:]
-        sol = self._fallback.solve((g[0], h[0]), safety, walls, act)
+        sol = self._fallback.solve((lie, b), safety, walls, act)
         return sol.u, STATUSES.index(sol.status), sol.fcbf_slack
+
+
+def _append_rows(block, count: np.ndarray, g: np.ndarray, h: np.ndarray, keep: np.ndarray):
+    """
+    Append rows to padded blocks of rows by component, each robot's after its own.
+
+    ``block`` = ``(g0, g1, h)`` (K, k) with ``count`` (k,) rows per robot, the others padding;
+    the rows ``g`` (k, J, 2), ``h`` (k, J) where ``keep`` (k, J). Returns the new blocks.
+    """
+    added = keep.sum(axis=1)
+    width = max(block[0].shape[0], int((count + added).max(initial=0)))
+    out = [np.zeros((width, len(count))), np.zeros((width, len(count))),
+           np.full((width, len(count)), _PAD)]
+    for full, part in zip(out, block, strict=True):
+        full[:part.shape[0]] = part
+    robot, row = np.nonzero(keep)
+    slot = count[robot] + np.cumsum(keep, axis=1)[robot, row] - 1
+    out[0][slot, robot], out[1][slot, robot], out[2][slot, robot] = \
+        g[robot, row, 0], g[robot, row, 1], h[robot, row]
+    return tuple(out)
 
 
 def _hard_rows(g0: np.ndarray, g1: np.ndarray, h: np.ndarray, robots: np.ndarray):
