@@ -211,8 +211,9 @@ class FleetController:
         each robot's safety rows, padded), and the actuators.
         """
         g0, g1, h, kept = safety
-        if self.params['arena.enabled']:
-            g0, g1, h = _append_rows((g0, g1, h), kept, *self._wall_rows(r, c, s))
+        walls = self._wall_rows(r, c, s) if self.params['arena.enabled'] else None
+        if walls is not None and walls[2].any():
+            g0, g1, h = _append_rows((g0, g1, h), kept, *walls)
         k = len(b)
         actuators = (np.broadcast_to(a[:, None], (4, k)) for a in
                      (self._actuator_g[:, 0], self._actuator_g[:, 1], self._actuator_h))
