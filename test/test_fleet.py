@@ -130,7 +130,8 @@ def test_singular_state_drives_nominal_stage1_stage2_converged_through_the_contr
     bus = InProcessBus()
     delta = 1e9      # every state is "singular": the nominal report triggers the branch
     sup = SupervisorLogic({'robots': ['r'], 'deadlock.delta': delta})
-    ctl = ControllerLogic({'robot_name': 'r', 'arena.enabled': False})
+    # the toy integrator below answers each command with odometry: the timer drives the loop
+    ctl = ControllerLogic({'robot_name': 'r', 'arena.enabled': False, 'control.trigger': 'timer'})
     seen = []
     bus.add(sup)
     bus.add(ctl)
@@ -196,7 +197,7 @@ def test_status_messages_round_trip_through_their_key_value_pairs():
 
 # -- controller node logic ----------------------------------------------------------------------
 def test_controller_logic_stops_on_stale_or_missing_odometry():
-    ctl = ControllerLogic({'robot_name': 'r', 'odom_timeout': 0.5})
+    ctl = ControllerLogic({'robot_name': 'r', 'odom_timeout': 0.5, 'control.trigger': 'timer'})
     out = dict(ctl.timer_callback(0.0))
     assert out[cmd_vel_topic('r')].v == 0.0 and 'no odometry' in out[status_topic('r')].reason
     ctl.odom_callback(Odometry(0.0, 0.6, 0.5, 0.0), 1.0)
@@ -208,9 +209,9 @@ def test_controller_logic_stops_on_stale_or_missing_odometry():
 
 
 def test_the_odometry_trigger_commands_on_fresh_odometry_at_most_at_rate_hz():
-    ctl = ControllerLogic({'robot_name': 'r', 'control.trigger': 'odometry', 'rate_hz': 30.0,
-                           'odom_timeout': 0.5})
-    timer = ControllerLogic({'robot_name': 'r'})
+    ctl = ControllerLogic({'robot_name': 'r', 'rate_hz': 30.0, 'odom_timeout': 0.5})
+    assert ctl.params['control.trigger'] == 'odometry'                     # the default
+    timer = ControllerLogic({'robot_name': 'r', 'control.trigger': 'timer'})
     assert dict(ctl.timer_callback(0.0))[cmd_vel_topic('r')].v == 0.0       # no odometry yet
     first = dict(ctl.odom_callback(Odometry(1.0, 0.6, 0.5, 0.0), 1.0))
     timer.odom_callback(Odometry(1.0, 0.6, 0.5, 0.0), 1.0)
@@ -224,10 +225,10 @@ def test_the_odometry_trigger_commands_on_fresh_odometry_at_most_at_rate_hz():
     assert (out[cmd_vel_topic('r')].v, out[cmd_vel_topic('r')].omega) == (0.0, 0.0)
 
 
-def test_the_case_study_converges_under_the_odometry_trigger():
+def test_the_case_study_converges_under_the_timer_trigger():
     config = load_fleet_config(robots=3)
     for params in config.controllers.values():
-        params['control.trigger'] = 'odometry'
+        params['control.trigger'] = 'timer'
     metrics = fleet_metrics(run_fleet(config, 40.0))
     assert metrics['fleet']['all_converged'] and metrics['fleet']['collisions'] == 0
 

@@ -79,11 +79,23 @@ def valid(odom, now, timeout=0.5):
         norm != 0.0 and abs(norm * norm - 1.0) <= 1e-2 and odom.stamp <= now + timeout
 
 
+def assert_outputs_valid(out, ctl):
+    """Every command within the actuator limits; every status finite, counting what it refused."""
+    if cmd_vel_topic('r') in out:
+        assert_command_within_limits(out[cmd_vel_topic('r')], ctl.params)
+    if status_topic('r') in out:
+        status = out[status_topic('r')]
+        assert status.rejected_inputs == sum(ctl.rejected.values())
+        assert all(math.isfinite(getattr(status, k)) for k in ('upsilon', 'lie_norm', 'slack',
+                                                               'phi_term'))
+
+
 @FUZZ
 @given(events=st.lists(st.tuples(CONTROLLER_EVENT, st.floats(0.0, 5.0)), max_size=25),
-       solver=st.sampled_from(['exact', 'osqp']))
-def test_controller_handlers_survive_anything_and_command_within_limits(events, solver):
-    ctl = ControllerLogic({'robot_name': 'r', 'neighbours': ['n'], 'qp.solver': solver})
+       solver=st.sampled_from(['exact', 'osqp']), trigger=st.sampled_from(['timer', 'odometry']))
+def test_controller_handlers_survive_anything_and_command_within_limits(events, solver, trigger):
+    ctl = ControllerLogic({'robot_name': 'r', 'neighbours': ['n'], 'qp.solver': solver,
+                           'control.trigger': trigger})
     initial = ctl.params
     handlers = ctl.subscriptions()
     now = 0.0
@@ -92,15 +104,14 @@ def test_controller_handlers_survive_anything_and_command_within_limits(events, 
         before = sum(ctl.rejected.values())
         if kind == 'timer':
             out = dict(ctl.timer_callback(now))
-            assert_command_within_limits(out[cmd_vel_topic('r')], ctl.params)
-            status = out[status_topic('r')]
-            assert status.rejected_inputs == sum(ctl.rejected.values())
-            assert all(math.isfinite(getattr(status, k)) for k in ('upsilon', 'lie_norm',
-                                                                   'slack', 'phi_term'))
+            assert trigger == 'odometry' or cmd_vel_topic('r') in out
+            assert_outputs_valid(out, ctl)
         elif kind == 'parameters':
             assert ctl.parameter_callback(msg, now) == []
         else:
-            assert handlers[odom_topic('r' if kind == 'own' else 'n')](msg, now) == []
+            out = dict(handlers[odom_topic('r' if kind == 'own' else 'n')](msg, now))
+            assert not out or (trigger == 'odometry' and kind == 'own')
+            assert_outputs_valid(out, ctl)
             if not valid(msg, now):
                 assert sum(ctl.rejected.values()) == before + 1
     # Nothing that arrived weakened safety, and the parameters are still a valid set.
@@ -114,7 +125,7 @@ def test_controller_handlers_survive_anything_and_command_within_limits(events, 
 @pytest.mark.parametrize('pose', [(0.0, 1.9e76, 0.0), (1e300, -1e300, 1.0)])
 def test_a_pose_too_far_out_stops_instead_of_raising(pose):
     """Found by the fuzzing above: Omega^p overflowed and the exception left the timer."""
-    ctl = ControllerLogic({'robot_name': 'r'})
+    ctl = ControllerLogic({'robot_name': 'r', 'control.trigger': 'timer'})
     ctl.odom_callback(Odometry(0.0, *pose), 0.0)
     out = dict(ctl.timer_callback(0.0))
     assert out[status_topic('r')].qp_status == 'stopped'
@@ -138,7 +149,7 @@ def test_odometry_out_of_order_or_duplicated_is_counted_not_used(stamps):
 
 
 def test_each_kind_of_invalid_odometry_has_its_reason():
-    ctl = ControllerLogic({'robot_name': 'r', 'neighbours': ['n']})
+    ctl = ControllerLogic({'robot_name': 'r', 'neighbours': ['n'], 'control.trigger': 'timer'})
     logged = []
     ctl.log = logged.append
     neighbour = ctl.subscriptions()[odom_topic('n')]

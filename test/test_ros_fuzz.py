@@ -53,7 +53,7 @@ def odometry_msgs(draw):
 @settings(FUZZ, max_examples=50)
 @given(messages=st.lists(odometry_msgs(), max_size=8))
 def test_rclpy_odometry_never_raises_and_invalid_poses_are_counted(messages):
-    ctl = ControllerLogic({'robot_name': 'r', 'qp.solver': 'exact'})
+    ctl = ControllerLogic({'robot_name': 'r', 'qp.solver': 'exact', 'control.trigger': 'timer'})
     for k, msg in enumerate(messages):
         odom = odometry_from_msg(msg)
         q = msg.pose.pose.orientation

@@ -29,6 +29,10 @@ from wpfcbf_ros.nodes.topics import cmd_vel_topic, odom_topic, status_topic
 OWN, OTHER = (0.5, 0.3, 0.0), (0.75, 0.35, 2.5)
 
 
+#: These controllers compute on their timer callback (the trigger does not change what).
+TIMER = {'control.trigger': 'timer'}
+
+
 def step(ctl, own_stamp, other_stamp, now, own=OWN, other=OTHER):
     ctl.odom_callback(Odometry(own_stamp, *own), now)
     if other_stamp is not None:
@@ -40,7 +44,7 @@ def step(ctl, own_stamp, other_stamp, now, own=OWN, other=OTHER):
 @pytest.mark.parametrize('solver', ['exact', 'osqp'])
 def test_with_fresh_neighbours_the_commands_are_exactly_unchanged(solver):
     params = {'robot_name': 'r', 'neighbours': ['n'], 'qp.solver': solver}
-    ctl, plain = ControllerLogic(params), FcbfController(params)
+    ctl, plain = ControllerLogic({**TIMER, **params}), FcbfController(params)
     for k in range(5):
         own = (OWN[0] + 0.01 * k, OWN[1], OWN[2])
         cmd, status = step(ctl, 0.1 * k, 0.1 * k, 0.1 * k, own)
@@ -50,7 +54,7 @@ def test_with_fresh_neighbours_the_commands_are_exactly_unchanged(solver):
 
 
 def test_a_stale_neighbour_is_avoided_with_its_disc_grown_by_its_reach():
-    ctl = ControllerLogic({'robot_name': 'r', 'neighbours': ['n'], 'qp.solver': 'exact'})
+    ctl = ControllerLogic({**TIMER, 'robot_name': 'r', 'neighbours': ['n'], 'qp.solver': 'exact'})
     step(ctl, 0.0, 0.0, 0.0)
     cmd, status = step(ctl, 0.4, None, 0.4)
     speed = virtual_point_speed('wheel', 0.2, 0.11, 3.64, 0.05)
@@ -62,16 +66,25 @@ def test_a_stale_neighbour_is_avoided_with_its_disc_grown_by_its_reach():
     assert status_from_pairs(status_to_pairs(status), 0.4).stale_neighbours == ('n',)
 
 
+def test_a_neighbour_is_listed_stale_only_past_two_control_periods():
+    ctl = ControllerLogic({**TIMER, 'robot_name': 'r', 'neighbours': ['n'], 'rate_hz': 30.0})
+    _, status = step(ctl, 1.0, 1.0 - 1.9 / 30.0, 1.0)       # a step or so behind: normal lag
+    assert status.stale_neighbours == ()
+    _, status = step(ctl, 1.2, 1.2 - 2.1 / 30.0, 1.2)
+    assert status.stale_neighbours == ('n',)
+
+
 def test_past_neighbour_timeout_the_robot_stops_or_keeps_the_grown_disc():
-    ctl = ControllerLogic({'robot_name': 'r', 'neighbours': ['n'], 'neighbour_timeout': 0.5})
+    ctl = ControllerLogic({**TIMER, 'robot_name': 'r', 'neighbours': ['n'],
+                           'neighbour_timeout': 0.5})
     step(ctl, 0.0, 0.0, 0.0)
     cmd, status = step(ctl, 0.6, None, 0.6)
     assert (cmd.v, cmd.omega, status.qp_status) == (0.0, 0.0, 'stopped')
     assert 'neighbour_timeout: n' in status.reason
     cmd, status = step(ctl, 0.7, 0.7, 0.7)              # back: it drives again
     assert status.qp_status != 'stopped' and status.stale_neighbours == ()
-    keep = ControllerLogic({'robot_name': 'r', 'neighbours': ['n'], 'neighbour_timeout': 0.5,
-                            'neighbour_timeout_action': 'keep'})
+    keep = ControllerLogic({**TIMER, 'robot_name': 'r', 'neighbours': ['n'],
+                            'neighbour_timeout': 0.5, 'neighbour_timeout_action': 'keep'})
     step(keep, 0.0, 0.0, 0.0)
     _, status = step(keep, 0.6, None, 0.6)
     assert status.qp_status != 'stopped' and status.stale_neighbours == ('n',)
@@ -90,7 +103,7 @@ def test_a_neighbour_driving_on_without_odometry_is_not_hit(grow, collides):
     With the reachable set A keeps clear (collision centres 0.235 m apart at the closest, limit
     0.135 m); with the old rule, B's last pose taken as current, they collide (0.022 m).
     """
-    ctl = ControllerLogic({'robot_name': 'a', 'neighbours': ['b'], 'qp.solver': 'exact',
+    ctl = ControllerLogic({**TIMER, 'robot_name': 'a', 'neighbours': ['b'], 'qp.solver': 'exact',
                            'neighbour_timeout': 100.0, 'neighbour_timeout_action': 'keep',
                            'arena.enabled': False})
     a, b = [0.0, 0.5, 0.0], [0.9, 0.5, math.pi]

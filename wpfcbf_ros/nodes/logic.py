@@ -54,6 +54,10 @@ Publication = Tuple[str, Any]
 #: Under the odometry trigger, a compute waits at least this fraction of 1 / rate_hz after the
 #: last one (odometry every dt = 0.033 s must not be halved by a 30 Hz rate).
 TRIGGER_SLACK = 0.9
+
+#: A neighbour whose pose is more than this many control periods older than the own is listed
+#: stale in the status.
+STALE_PERIODS = 2.0
 Handler = Callable[..., List[Publication]]
 #: What a controller status may say (SPEC §3, §4; :mod:`~wpfcbf_ros.control.deadlock`).
 STAGES = CONTROLLER['stage'].choices
@@ -319,7 +323,9 @@ class ControllerLogic:
         ``use_sim_time``). In that time its virtual point moves at most ``virtual_point_speed``
         times the age (the actuator limits, shared by the fleet), so its safety distance grows
         by that much. Older than ``neighbour_timeout``, it is lost. Sets :attr:`stale`: the
-        neighbours more than a control period older, which the status lists.
+        neighbours more than :data:`STALE_PERIODS` control periods older, which the status
+        lists (one period of lag is normal: under the ``odometry`` trigger the own odometry can
+        arrive before a neighbour's of the same step).
         """
         p = self.params
         speed = virtual_point_speed(p['actuator.model'], p['actuator.max_linear_speed'],
@@ -328,7 +334,7 @@ class ControllerLogic:
         own = self._stamps[self.robot]
         ages = [max(0.0, own - self._stamps[n]) for n in names]
         self.stale = tuple(n for n, age in zip(names, ages, strict=True)
-                           if age > 1.0 / p['rate_hz'])
+                           if age > STALE_PERIODS / p['rate_hz'])
         lost = [n for n, age in zip(names, ages, strict=True) if age > p['neighbour_timeout']]
         return [speed * age for age in ages], lost
 

@@ -150,9 +150,10 @@ CONTROLLER = _table(
               read_only=True),
     ParamSpec('rate_hz', 'double', 30.0, 'control rate (Hz)', minimum=0.0,
               exclusive_minimum=True),
-    ParamSpec('control.trigger', 'string', 'timer',
-              'when to compute: timer (every 1/rate_hz) or odometry (on each own odometry, at '
-              'most at about rate_hz; the timer then only stops a robot whose odometry is stale)',
+    ParamSpec('control.trigger', 'string', 'odometry',
+              'when to compute: odometry (on each own odometry, at most at about rate_hz; the '
+              'timer then only stops a robot whose odometry is stale) or timer (every '
+              '1/rate_hz, from the latest odometry)',
               choices=('timer', 'odometry')),
     *BARRIER.values(),
     ParamSpec('fcbf.gamma', 'double', 1.0, 'gain gamma of the FCBF condition (eq. 5)',
