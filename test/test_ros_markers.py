@@ -15,12 +15,11 @@
 """The rclpy supervisor publishes MarkerArrays that match the barrier and the odometry."""
 
 import math
-import time
 
 import numpy as np
 import pytest
 
-from ros_support import require_rclpy
+from ros_support import require_rclpy, spin_until
 
 rclpy = require_rclpy()
 
@@ -57,10 +56,7 @@ def test_markers_match_the_barrier_and_the_odometry(executor):
 
     def complete():
         return arrays and sum(m.ns == 'virtual_point' for m in arrays[-1].markers) == 2
-    end = time.monotonic() + 20.0
-    while time.monotonic() < end and not complete():
-        executor.spin_once(timeout_sec=0.05)
-    assert complete()
+    assert spin_until(executor, complete, timeout=20.0)
     markers = {(m.ns, m.id): m for m in arrays[-1].markers}
     assert all(m.header.frame_id == 'odom' for m in markers.values())
     boundary = markers[('boundary', 0)]

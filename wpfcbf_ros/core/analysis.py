@@ -90,6 +90,10 @@ def _check_domain(barrier: WeightedPolarBarrier, eps1: float, eps2: float) -> No
                                      f'angular cut, got {k + eps1:.6g}')
 
 
+#: The grid (levels, angles) of D on which K = min |grad Omega| is searched before refinement.
+K_SAMPLING = (64, 1024)
+
+
 def _band_points(barrier: WeightedPolarBarrier, w: np.ndarray,
                  t: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
     """Map level ``w`` of Omega and angle ``t`` on the unit p-circle to r (broadcasting)."""
@@ -105,8 +109,8 @@ def _band_points(barrier: WeightedPolarBarrier, w: np.ndarray,
     return rx, ry
 
 
-def sample_domain(barrier: WeightedPolarBarrier, eps1: float, eps2: float, levels: int = 64,
-                  angles: int = 1024) -> DomainSampling:
+def sample_domain(barrier: WeightedPolarBarrier, eps1: float, eps2: float,
+                  levels: int = K_SAMPLING[0], angles: int = K_SAMPLING[1]) -> DomainSampling:
     """
     Sample the band D on a grid of Omega levels times angles on the unit p-circle.
 
@@ -121,9 +125,6 @@ def sample_domain(barrier: WeightedPolarBarrier, eps1: float, eps2: float, level
     rx, ry = _band_points(barrier, w, t)
     return DomainSampling(rx.ravel(), ry.ravel(), levels, angles)
 
-
-#: The grid (levels, angles) of D on which K = min |grad Omega| is searched before refinement.
-K_SAMPLING = (64, 1024)
 
 #: The gradient floor K: how many of the grid's smallest samples are refined, in how many
 #: rounds, on a local grid of how many points a side (each round shrinks the cell by 8).

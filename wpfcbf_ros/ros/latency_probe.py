@@ -38,10 +38,11 @@ from pathlib import Path
 import subprocess
 import tempfile
 import time
-from typing import Any, Dict, List, Mapping, Tuple
+from typing import Any, Callable, Dict, List, Mapping, Tuple
 
 import numpy as np
 import rclpy
+from rclpy.node import Node
 from geometry_msgs.msg import Twist
 from nav_msgs.msg import Odometry
 import yaml
@@ -104,6 +105,15 @@ def _check_alive(procs: Mapping[str, subprocess.Popen], logs: Mapping[str, Path]
                                f'its log ends:\n{_log_tail(logs[fqn])}')
 
 
+def _spin(node: Node, seconds: float, done: Callable[[], bool] = lambda: False,
+          check: Callable[[], None] = lambda: None) -> None:
+    """Spin ``node`` for ``seconds`` or until ``done()``, calling ``check()`` after each wait."""
+    end = time.monotonic() + seconds
+    while time.monotonic() < end and not done():
+        rclpy.spin_once(node, timeout_sec=0.01)
+        check()
+
+
 def _stop(procs: Mapping[str, subprocess.Popen], grace: float = STOP_GRACE) -> List[str]:
     """SIGTERM every node, SIGKILL those still running after ``grace`` s; return those killed."""
     for proc in procs.values():
@@ -163,25 +173,20 @@ def node_figures(trigger: str = 'timer', robots: int = 6, seconds: float = 20.0,
                                                  info['received_timestamp']))
                 node.create_subscription(Odometry, f'/{robot}/odom', odom, QUEUE)
                 node.create_subscription(Twist, f'/{robot}/cmd_vel', cmd, QUEUE)
-            deadline = time.monotonic() + STARTUP_TIMEOUT
-            while len(heard) < len(names) and time.monotonic() < deadline:
-                rclpy.spin_once(node, timeout_sec=0.01)
-                _check_alive(procs, logs)
+            _spin(node, STARTUP_TIMEOUT, lambda: len(heard) == len(names),
+                  lambda: _check_alive(procs, logs))
             silent = sorted(set(names) - heard)
             if silent:
                 raise RuntimeError(
                     f'no command from {", ".join(silent)} within {STARTUP_TIMEOUT:.0f} s; '
                     f'{silent[0]}\'s controller log ends:\n'
                     + _log_tail(logs[f'/{silent[0]}/controller']))
-            start = time.monotonic()
-            while time.monotonic() < start + warmup:
-                rclpy.spin_once(node, timeout_sec=0.01)
+            _spin(node, warmup)
             pid = procs['/robot_1/controller'].pid
             before = _proc_figures(pid)
             recording[0] = True
             begin = time.monotonic()
-            while time.monotonic() < begin + seconds:
-                rclpy.spin_once(node, timeout_sec=0.01)
+            _spin(node, seconds)
             wall = time.monotonic() - begin
             _check_alive(procs, logs)
             after = _proc_figures(pid)
