@@ -68,6 +68,10 @@ setup(
             'fleet_controller = wpfcbf_ros.cli.executables:fleet_controller',
             'unicycle_sim = wpfcbf_ros.cli.executables:unicycle_sim',
             'supervisor = wpfcbf_ros.cli.executables:supervisor',
+            'controller_managed = wpfcbf_ros.cli.executables:controller_managed',
+            'fleet_controller_managed = wpfcbf_ros.cli.executables:fleet_controller_managed',
+            'unicycle_sim_managed = wpfcbf_ros.cli.executables:unicycle_sim_managed',
+            'supervisor_managed = wpfcbf_ros.cli.executables:supervisor_managed',
         ],
     },
 )

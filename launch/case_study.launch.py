@@ -17,6 +17,7 @@ The case study under ROS 2: the simulator, N namespaced controllers and the supe
 
     ros2 launch wpfcbf_ros case_study.launch.py [params_file:=FILE] [num_robots:=N]
         [shutdown_on_converged:=true] [use_sim_time:=false] [controllers:=per_robot|fleet]
+        [managed:=true]
 
 The nodes and their per-node values come from ``wpfcbf_ros.runs.launch_plan.fleet_nodes``, the
 one list that the in-process and DDS runs and the rclpy fleet test use too: robot names and
@@ -26,15 +27,20 @@ first ``num_robots`` of them, each controller as ``/<robot>/controller`` with ``
 ``controllers:=fleet`` runs those controller nodes in one process, ``fleet_controller``, instead
 of a process each. With ``shutdown_on_converged:=true`` the launch ends when the supervisor
 exits.
+``managed:=true`` starts every node as a lifecycle node (the ``*_managed`` executables) and
+brings each up as soon as it can: configure once its process is up, activate once configured.
 """
 
 from launch import LaunchContext, LaunchDescription
 from launch.actions import (DeclareLaunchArgument, EmitEvent, OpaqueFunction,
                             RegisterEventHandler)
 from launch.event_handlers import OnProcessExit
-from launch.events import Shutdown
+from launch.events import matches_action, Shutdown
 from launch.substitutions import LaunchConfiguration, PathJoinSubstitution
-from launch_ros.actions import Node
+from launch_ros.actions import LifecycleNode, Node
+from launch_ros.event_handlers import OnStateTransition
+from launch_ros.events.lifecycle import ChangeState
+from lifecycle_msgs.msg import Transition
 from launch_ros.substitutions import FindPackageShare
 
 from wpfcbf_ros.runs.launch_plan import CONTROLLERS, fleet_nodes
@@ -52,20 +58,34 @@ def launch_fleet(context: LaunchContext):
     shutdown = _flag(context, 'shutdown_on_converged')
     plan = fleet_nodes(load_parameter_file(params_file), params_file, count, shutdown,
                        _flag(context, 'use_sim_time'),
-                       LaunchConfiguration('controllers').perform(context))
+                       LaunchConfiguration('controllers').perform(context),
+                       _flag(context, 'managed'))
     # Every node with its namespace ('/' at the root), so that launch_ros writes its values
     # under the node's own name: with no namespace it would write them under /**, before the
     # file's node-named blocks in rcl's order, and they would lose to those.
-    nodes = {spec.fqn: Node(package='wpfcbf_ros', executable=spec.executable, name=spec.name,
-                            namespace=f'/{spec.namespace}', output='screen',
-                            parameters=[params_file, spec.launch_values()])
+    nodes = {spec.fqn: (LifecycleNode if spec.managed else Node)(
+                 package='wpfcbf_ros', executable=spec.executable, name=spec.name,
+                 namespace=f'/{spec.namespace}', output='screen',
+                 parameters=[params_file, spec.launch_values()])
              for spec in plan}
     actions = list(nodes.values())
+    actions += [action for spec in plan if spec.managed for action in bring_up(nodes[spec.fqn])]
     if shutdown:
         actions.append(RegisterEventHandler(OnProcessExit(
             target_action=nodes['/supervisor'], on_exit=[EmitEvent(event=Shutdown(
                 reason='every robot converged'))])))
     return actions
+
+
+def bring_up(node: LifecycleNode) -> list:
+    """Return what configures ``node`` (once its services answer), then activates it."""
+    def change(transition: int) -> EmitEvent:
+        return EmitEvent(event=ChangeState(lifecycle_node_matcher=matches_action(node),
+                                           transition_id=transition))
+    return [RegisterEventHandler(OnStateTransition(
+                target_lifecycle_node=node, start_state='configuring', goal_state='inactive',
+                entities=[change(Transition.TRANSITION_ACTIVATE)])),
+            change(Transition.TRANSITION_CONFIGURE)]
 
 
 def generate_launch_description() -> LaunchDescription:
@@ -86,5 +106,8 @@ def generate_launch_description() -> LaunchDescription:
                               choices=list(CONTROLLERS),
                               description='a controller process per robot, or one process '
                                           'for the fleet (fleet_controller)'),
+        DeclareLaunchArgument('managed', default_value='false',
+                              description='run every node as a lifecycle node, brought up '
+                                          'through configure and activate'),
         OpaqueFunction(function=launch_fleet),
     ])

@@ -13,7 +13,10 @@
 # limitations under the License.
 
 """
-The console scripts ``controller``, ``fleet_controller``, ``unicycle_sim`` and ``supervisor``.
+The console scripts ``controller``, ``fleet_controller``, ``unicycle_sim``, ``supervisor``.
+
+Each has a managed (lifecycle) twin, ``controller_managed`` and so on
+(:mod:`wpfcbf_ros.ros.managed`).
 
 They run the rclpy executables of :mod:`wpfcbf_ros.ros.entry`. Where ROS 2 is not installed
 (pip only, or Python other than 3.11 without ``/opt/ros/jazzy``) they stop with one line saying
@@ -23,11 +26,13 @@ what is missing and how to get it, and exit code 2, instead of a traceback.
 import sys
 from typing import NoReturn
 
-__all__ = ['controller', 'fleet_controller', 'supervisor', 'unicycle_sim']
+__all__ = ['controller', 'controller_managed', 'fleet_controller', 'fleet_controller_managed',
+           'supervisor', 'supervisor_managed', 'unicycle_sim', 'unicycle_sim_managed']
 
 #: Top-level modules that only a ROS 2 install provides.
 ROS_MODULES = ('rclpy', 'rcl_interfaces', 'builtin_interfaces', 'std_msgs', 'geometry_msgs',
-               'nav_msgs', 'diagnostic_msgs', 'rosgraph_msgs', 'visualization_msgs', 'tf2_ros')
+               'nav_msgs', 'diagnostic_msgs', 'rosgraph_msgs', 'visualization_msgs', 'tf2_ros',
+               'lifecycle_msgs')
 
 
 def _run(name: str) -> NoReturn:
@@ -63,3 +68,23 @@ def unicycle_sim() -> NoReturn:
 def supervisor() -> NoReturn:
     """Run the Algorithm 1 supervisor node (``ros2 run wpfcbf_ros supervisor``)."""
     _run('supervisor')
+
+
+def controller_managed() -> NoReturn:
+    """Run the controller as a lifecycle node (``ros2 run wpfcbf_ros controller_managed``)."""
+    _run('controller_managed')
+
+
+def fleet_controller_managed() -> NoReturn:
+    """Run the fleet controller as a lifecycle node (``fleet_controller_managed``)."""
+    _run('fleet_controller_managed')
+
+
+def unicycle_sim_managed() -> NoReturn:
+    """Run the simulator as a lifecycle node (``unicycle_sim_managed``)."""
+    _run('unicycle_sim_managed')
+
+
+def supervisor_managed() -> NoReturn:
+    """Run the supervisor as a lifecycle node (``supervisor_managed``)."""
+    _run('supervisor_managed')

@@ -26,19 +26,24 @@ from wpfcbf_ros.ros import stop
 
 __all__ = ['EXECUTABLES', 'run_executable']
 
-#: Executable -> the module whose ``main`` runs it.
+#: Executable -> the module whose ``main`` runs it, or ``module:function``.
 EXECUTABLES = {
     'controller': 'wpfcbf_ros.ros.controller_node',
     'fleet_controller': 'wpfcbf_ros.ros.fleet_controller_node',
     'unicycle_sim': 'wpfcbf_ros.ros.unicycle_sim_node',
     'supervisor': 'wpfcbf_ros.ros.supervisor_node',
+    'controller_managed': 'wpfcbf_ros.ros.managed:controller',
+    'fleet_controller_managed': 'wpfcbf_ros.ros.managed:fleet_controller',
+    'unicycle_sim_managed': 'wpfcbf_ros.ros.managed:unicycle_sim',
+    'supervisor_managed': 'wpfcbf_ros.ros.managed:supervisor',
 }
 
 
 def run_executable(name: str) -> None:
     """Run executable ``name`` with the process's arguments."""
     stop.install()
+    module, _, function = EXECUTABLES[name].partition(':')
     try:
-        importlib.import_module(EXECUTABLES[name]).main()
+        getattr(importlib.import_module(module), function or 'main')()
     except stop.StopRequested:
         pass

@@ -24,7 +24,7 @@ robot's odometry is received once, by its own node, and the robots due together 
 one batched step. All nodes spin in one executor (``executor`` of ``/fleet_controller``).
 """
 
-from typing import Any, Dict, List, Mapping, Optional, Sequence
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Type
 
 from rclpy.executors import Executor
 from rclpy.node import Node
@@ -135,6 +135,9 @@ class FleetControllerNode(LogicNode):
     ``kwargs`` go to ``rclpy.node.Node`` (e.g. ``parameter_overrides``).
     """
 
+    #: The class of each robot's node.
+    robot_node_class: Type[RobotControllerNode] = RobotControllerNode
+
     def __init__(self, *, ros_args: Sequence[str] = (), **kwargs: Any) -> None:
         self.robots: List[str] = []
         self.robot_nodes: List[RobotControllerNode] = []
@@ -145,7 +148,7 @@ class FleetControllerNode(LogicNode):
                                     'to control, got none')
             raise StartError('robots')
         self.robot_nodes = [
-            RobotControllerNode(self, controller_values(robot, self.robots, self.use_sim_time),
+            self.robot_node_class(self, controller_values(robot, self.robots, self.use_sim_time),
                                 ros_args=ros_args)
             for robot in self.robots]
         self._owner: Dict[str, RobotControllerNode] = {

@@ -169,9 +169,19 @@ class LogicNode(Node):
         run on the node's clock, or with ``steady`` on the steady clock, ``rate_scale`` times
         faster than their periods.
         """
-        inlets, outlets = inlets or {}, outlets or {}
+        self.wire_outputs(outlets)
+        self.wire_inputs(inlets, steady, rate_scale)
+
+    def wire_outputs(self, outlets: Optional[Mapping[str, Callable[[Any], None]]] = None) -> None:
+        """Create the publishers of :meth:`wire` (a managed node's, at configure)."""
+        outlets = outlets or {}
         for topic in self.logic.publications():
             self._outlets[topic] = outlets.get(topic) or self.publisher(topic)
+
+    def wire_inputs(self, inlets: Optional[Mapping[str, Callable[[Any], None]]] = None,
+                    steady: bool = False, rate_scale: float = 1.0) -> None:
+        """Create the subscriptions and timers of :meth:`wire`; publish ``start()``."""
+        inlets = inlets or {}
         for topic, handler in self.logic.subscriptions().items():
             self.subscribe(topic, handler, inlets.get(topic))
         if steady:

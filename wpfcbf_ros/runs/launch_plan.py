@@ -23,7 +23,7 @@ and :func:`wpfcbf_ros.runs.config.load_fleet_config` to the same resolution in p
 DDS.
 """
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 import sys
 from typing import Any, Dict, List, Optional
@@ -34,13 +34,15 @@ from wpfcbf_ros.errors import ParameterError
 from wpfcbf_ros.params.schema import SIMULATOR
 from wpfcbf_ros.params.yaml_file import node_overrides, ParameterFile
 
-__all__ = ['CONTROLLERS', 'SIMULATOR_FQN', 'SUPERVISOR_FQN', 'NodeLaunch', 'controller_values',
-           'fleet_nodes']
+__all__ = ['CONTROLLERS', 'MANAGED_SUFFIX', 'SIMULATOR_FQN', 'SUPERVISOR_FQN', 'NodeLaunch',
+           'controller_values', 'fleet_nodes', 'managed_nodes']
 
 SIMULATOR_FQN = '/unicycle_sim'
 SUPERVISOR_FQN = '/supervisor'
 #: The two deployments of the controllers: a process per robot, or one for the fleet.
 CONTROLLERS = ('per_robot', 'fleet')
+#: What names the lifecycle (managed) twin of an executable: ``controller_managed``.
+MANAGED_SUFFIX = '_managed'
 
 
 @dataclass(frozen=True)
@@ -52,6 +54,8 @@ class NodeLaunch:
     namespace: str
     #: Values given to this node over the parameter file (a launch_ros dict parameter).
     values: Dict[str, Any]
+    #: Whether the node is a lifecycle node (``executable`` is then a ``*_managed`` one).
+    managed: bool = False
 
     @property
     def fqn(self) -> str:
@@ -105,7 +109,8 @@ def controller_values(robot: str, robots: List[str], use_sim_time: bool) -> Dict
 
 def fleet_nodes(blocks: ParameterFile, source: str, robots: Optional[int] = None,
                 shutdown_on_converged: Optional[bool] = None,
-                use_sim_time: bool = True, controllers: str = 'per_robot') -> List[NodeLaunch]:
+                use_sim_time: bool = True, controllers: str = 'per_robot',
+                managed: bool = False) -> List[NodeLaunch]:
     """
     Return the simulator, the controllers and the supervisor of a fleet file.
 
@@ -114,7 +119,8 @@ def fleet_nodes(blocks: ParameterFile, source: str, robots: Optional[int] = None
     a process, ``/<robot>/controller``, with :func:`controller_values`; with ``fleet`` one
     process, ``/fleet_controller`` with the ``robots``, runs the same controller nodes (it gives
     each those values). Controllers and supervisor run on the simulator's ``/clock`` when
-    ``use_sim_time``.
+    ``use_sim_time``. With ``managed`` every node is the lifecycle node of its executable's
+    ``*_managed`` twin (:func:`managed_nodes`).
 
     Raises
     ------
@@ -145,9 +151,16 @@ def fleet_nodes(blocks: ParameterFile, source: str, robots: Optional[int] = None
     else:
         control = [NodeLaunch('controller', 'controller', name,
                               controller_values(name, names, use_sim_time)) for name in names]
-    return [
+    nodes = [
         NodeLaunch('unicycle_sim', 'unicycle_sim', '',
                    {'robots': names, 'initial_poses': poses}),
         *control,
         NodeLaunch('supervisor', 'supervisor', '', supervisor),
     ]
+    return managed_nodes(nodes) if managed else nodes
+
+
+def managed_nodes(nodes: List[NodeLaunch]) -> List[NodeLaunch]:
+    """Return ``nodes`` as lifecycle nodes: each run by its executable's ``*_managed`` twin."""
+    return [replace(node, executable=f'{node.executable}{MANAGED_SUFFIX}', managed=True)
+            for node in nodes]
