@@ -138,6 +138,17 @@ def test_ros2_launch_with_the_documented_arguments_converges_and_exits_0(shells,
     _clean_exits(launch, nodes)
 
 
+def test_ros2_launch_managed_brings_every_node_up_through_configure_and_activate(shells):
+    launch = shells('launch_managed.sh')
+    assert launch.wait(240) == 0, launch.output[-4000:]
+    log = launch.output
+    for node in ('unicycle_sim', 'supervisor', *(f'robot_{i}.controller' for i in range(1, 7))):
+        assert f'[{node}]: configured (inactive)' in log and f'[{node}]: active' in log, \
+            (node, log[-4000:])
+    assert 'Failed to make transition' not in log and 'every robot converged' in log, log[-4000:]
+    _clean_exits(launch, FLEET)
+
+
 @pytest.mark.parametrize('name, neighbours', [('launch_robot.sh', 2),
                                               ('launch_robot_alone.sh', 0)])
 def test_ros2_launch_of_one_robot_starts_its_controller(shells, name, neighbours):
