@@ -176,6 +176,44 @@ def _until_found(start, timeout: float = 60.0) -> 'Shell':
         time.sleep(1)
 
 
+def test_ros2_run_of_a_managed_controller_as_documented_follows_its_lifecycle(shells):
+    from geometry_msgs.msg import Twist  # noqa: PLC0415
+    from lifecycle_msgs.msg import Transition  # noqa: PLC0415
+    from lifecycle_msgs.srv import ChangeState  # noqa: PLC0415
+
+    controller = shells('run_controller_managed.sh')
+    rclpy = require_rclpy()
+    rclpy.init()
+    node = rclpy.create_node('lifecycle_client')
+    commands: list = []
+    node.create_subscription(Twist, '/robot_1/cmd_vel', commands.append, 10)
+    client = node.create_client(ChangeState, '/robot_1/controller/change_state')
+
+    def change(transition: int) -> bool:
+        request = ChangeState.Request()
+        request.transition.id = transition
+        future = client.call_async(request)
+        rclpy.spin_until_future_complete(node, future, timeout_sec=30)
+        return future.result().success
+    try:
+        assert client.wait_for_service(timeout_sec=90), controller.output
+        assert commands == [] and 'FCBF controller' not in controller.output
+        assert change(Transition.TRANSITION_CONFIGURE), controller.output
+        assert 'FCBF controller for robot_1: 2 neighbours' in controller.output
+        assert change(Transition.TRANSITION_ACTIVATE), controller.output
+        end = time.monotonic() + 30
+        while len(commands) < 10 and time.monotonic() < end:
+            rclpy.spin_once(node, timeout_sec=0.1)
+        assert len(commands) >= 10, controller.output   # zero commands: no odometry yet
+        assert change(Transition.TRANSITION_DEACTIVATE), controller.output
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown()
+    controller.ctrl_c()
+    assert controller.wait(30) == 0, controller.output
+    assert 'inactive: stopped' in controller.output and 'Traceback' not in controller.output
+
+
 def test_ros2_run_and_ros2_param_as_documented(shells, tmp_path):
     controller = shells('run_controller.sh')
     assert wait_for(lambda: 'FCBF controller for robot_1: 2 neighbours' in controller.output,
