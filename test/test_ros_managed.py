@@ -125,8 +125,8 @@ def test_an_unconfigured_controller_has_no_parameters_and_publishes_nothing(exec
 
 def test_configure_with_a_bad_parameter_fails_naming_it_and_a_corrected_one_configures(
         executor, capfd):
-    node, helper, lifecycle = _controller(executor, Parameter('arena.bounds',
-                                                              value=[1.0, -1.0, -1.0, 1.0]))
+    node, _, lifecycle = _controller(executor, Parameter('arena.bounds',
+                                                         value=[1.0, -1.0, -1.0, 1.0]))
     assert not lifecycle.change(Transition.TRANSITION_CONFIGURE)
     assert lifecycle.state == 'unconfigured'
     log = capfd.readouterr().err
@@ -175,6 +175,9 @@ def test_a_controller_cleans_up_configures_again_and_shuts_down_from_active(exec
     assert lifecycle.state == 'unconfigured' and node.logic is None
     assert {p.topic_name for p in node.publishers} == {'/parameter_events'}
     assert not list(node.timers)
+    node.set_parameters([Parameter('use_sim_time', value=True)])    # rclpy's own callback stays
+    assert node.get_clock().ros_time_is_active
+    node.set_parameters([Parameter('use_sim_time', value=False)])
     # a parameter set while unconfigured is taken at the next configure
     assert node.set_parameters([Parameter('rate_hz', value=20.0)])[0].successful
     assert lifecycle.change(Transition.TRANSITION_CONFIGURE)
@@ -233,7 +236,8 @@ def test_a_fleet_controller_without_robots_fails_to_configure(executor, capfd):
 
 def test_a_managed_simulator_publishes_odometry_only_while_active(executor):
     added(executor, ManagedUnicycleSimNode(parameter_overrides=[
-        Parameter('robots', value=['robot_1']), Parameter('initial_poses', value=[0.5, 0.3, 1.0])]))
+        Parameter('robots', value=['robot_1']),
+        Parameter('initial_poses', value=[0.5, 0.3, 1.0])]))
     helper = added(executor, rclpy.create_node('helper'))
     lifecycle = Lifecycle(executor, helper, '/unicycle_sim')
     odometry: list = []

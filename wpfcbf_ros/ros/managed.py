@@ -114,7 +114,7 @@ class DeferredInputs:
         """Create the subscriptions and timers (and publish ``start()``)."""
         if self.inputs is not None:
             self._before = entities(self.node)
-            LogicNode.wire_inputs(self.node, *self.inputs)
+            self.node.wire_inputs(*self.inputs)
 
     def stop(self) -> None:
         """Destroy the subscriptions and timers created since :meth:`start`."""
@@ -151,14 +151,15 @@ class ManagedNode(LogicNode, _LifecycleNode):
 
     def __init__(self, *, ros_args: Sequence[str] = (), **kwargs: Any) -> None:
         self._construction: Tuple[Sequence[str], Dict[str, Any]] = (ros_args, kwargs)
-        self._lifecycle_publishers = False
+        #: Whether rclpy has built the node: what is created from then on is the node's own.
+        self._built = False
         self._parameter_callbacks: List[Tuple[Callable, Callable]] = []
         self._configured: Entities = {}
         self._finalized = False
         self.active = False
         self.logic: Any = None
         _LifecycleNode.__init__(self, self.default_name, **kwargs)
-        self._lifecycle_publishers = True
+        self._built = True
         self.deferred = DeferredInputs(self)
         try:        # the executor is chosen before the node spins, so before configure
             declare_from_schema(self, {'executor': self.schema['executor']})
@@ -168,25 +169,28 @@ class ManagedNode(LogicNode, _LifecycleNode):
 
     def create_publisher(self, *args: Any, **kwargs: Any) -> Any:
         """Create a lifecycle publisher (rclpy's own, made while the node is built, excepted)."""
-        if not self._lifecycle_publishers:
+        if not self._built:
             return Node.create_publisher(self, *args, **kwargs)
         return self.create_lifecycle_publisher(*args, **kwargs)
 
     def add_on_set_parameters_callback(self, callback: Callable) -> None:
-        """Add a parameter validation callback; cleanup removes it."""
-        self._parameter_callbacks.append((callback, Node.remove_on_set_parameters_callback))
+        """Add a parameter validation callback; cleanup removes it (rclpy's own excepted)."""
+        if self._built:
+            self._parameter_callbacks.append((callback, Node.remove_on_set_parameters_callback))
         Node.add_on_set_parameters_callback(self, callback)
 
     def add_post_set_parameters_callback(self, callback: Callable) -> None:
         """Add a callback run after parameters are set; cleanup removes it."""
-        self._parameter_callbacks.append((callback, Node.remove_post_set_parameters_callback))
+        if self._built:
+            self._parameter_callbacks.append((callback,
+                                              Node.remove_post_set_parameters_callback))
         Node.add_post_set_parameters_callback(self, callback)
 
     def wire(self, inlets: Optional[Mapping[str, Callable[[Any], None]]] = None,
              outlets: Optional[Mapping[str, Callable[[Any], None]]] = None,
              steady: bool = False, rate_scale: float = 1.0) -> None:
         """Create the publishers now; keep the subscriptions and timers for activate."""
-        LogicNode.wire_outputs(self, outlets)
+        self.wire_outputs(outlets)
         self.deferred.inputs = (inlets, steady, rate_scale)
 
     def restart_timers(self) -> None:
