@@ -28,7 +28,7 @@ first ``num_robots`` of them, each controller as ``/<robot>/controller`` with ``
 of a process each. With ``shutdown_on_converged:=true`` the launch ends when the supervisor
 exits.
 ``managed:=true`` starts every node as a lifecycle node (the ``*_managed`` executables) and
-brings each up as soon as it can: configure once its process is up, activate once configured.
+brings each up as soon as it can: configure once its services answer, activate once configured.
 """
 
 from launch import LaunchContext, LaunchDescription
@@ -40,8 +40,8 @@ from launch.substitutions import LaunchConfiguration, PathJoinSubstitution
 from launch_ros.actions import LifecycleNode, Node
 from launch_ros.event_handlers import OnStateTransition
 from launch_ros.events.lifecycle import ChangeState
-from lifecycle_msgs.msg import Transition
 from launch_ros.substitutions import FindPackageShare
+from lifecycle_msgs.msg import Transition
 
 from wpfcbf_ros.runs.launch_plan import CONTROLLERS, fleet_nodes
 from wpfcbf_ros.params.yaml_file import load_parameter_file

@@ -149,7 +149,7 @@ class FleetControllerNode(LogicNode):
             raise StartError('robots')
         self.robot_nodes = [
             self.robot_node_class(self, controller_values(robot, self.robots, self.use_sim_time),
-                                ros_args=ros_args)
+                                  ros_args=ros_args)
             for robot in self.robots]
         self._owner: Dict[str, RobotControllerNode] = {
             topic: node for node in self.robot_nodes for topic in node.logic.publications()}

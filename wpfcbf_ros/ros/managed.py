@@ -111,7 +111,7 @@ class DeferredInputs:
         self._before: Optional[Entities] = None
 
     def start(self) -> None:
-        """Create the subscriptions and timers (and publish ``start()``)."""
+        """Create the subscriptions and timers, and publish what the logic starts with."""
         if self.inputs is not None:
             self._before = entities(self.node)
             self.node.wire_inputs(*self.inputs)
