@@ -271,3 +271,24 @@ def test_a_managed_supervisor_reports_the_fleet_only_while_active(executor):
     heard = len(statuses)
     spin_for(executor, 1.0)
     assert len(statuses) == heard
+
+
+def test_a_transition_that_raises_leaves_the_controller_unconfigured_and_reusable(
+        executor, capfd):
+    node, helper, lifecycle = _controller(executor)
+    robot = Robot(helper, 'robot_1', 1.0)
+    assert lifecycle.change(Transition.TRANSITION_CONFIGURE)
+    assert lifecycle.change(Transition.TRANSITION_ACTIVATE)
+
+    def broken(now):
+        raise RuntimeError('halt failed')
+    node.halt = broken
+    assert not lifecycle.change(Transition.TRANSITION_DEACTIVATE)
+    assert lifecycle.state == 'unconfigured' and node.logic is None
+    assert 'the node is unconfigured again' in capfd.readouterr().err
+    assert {p.topic_name for p in node.publishers} == {'/parameter_events'}
+    assert not list(node.subscriptions) and not list(node.timers)
+    del node.halt
+    assert lifecycle.change(Transition.TRANSITION_CONFIGURE)
+    assert lifecycle.change(Transition.TRANSITION_ACTIVATE)
+    assert drive(executor, [robot], lambda: robot.commands and moving(robot.commands[-1]))

@@ -33,6 +33,7 @@ steps of the ROS 2 node lifecycle, so that both behave the same once active:
   why), then publishers disabled: nothing more is published.
 - **cleanup**: everything configure created is destroyed and the logic dropped.
   **shutdown**: deactivate and cleanup as the state requires; the process then exits (code 0).
+  A transition that raises ends in **on_error**, which does what cleanup does.
 
 SIGINT and SIGTERM end a managed node as they end an unmanaged one, in any state.
 """
@@ -166,6 +167,7 @@ class ManagedNode(LogicNode, _LifecycleNode):
         except ParameterError as exc:
             self.get_logger().fatal(f'invalid parameters: {exc}')
             raise StartError(str(exc)) from None
+        self._constructed = entities(self)
 
     def create_publisher(self, *args: Any, **kwargs: Any) -> Any:
         """Create a lifecycle publisher (rclpy's own, made while the node is built, excepted)."""
@@ -196,7 +198,7 @@ class ManagedNode(LogicNode, _LifecycleNode):
     def restart_timers(self) -> None:
         """Restart the logic's timers while active (inactive, it has none)."""
         if self.active:
-            LogicNode.restart_timers(self)
+            super().restart_timers()
 
     def halt(self, now: float) -> List[Publication]:
         """Return what the node publishes when deactivated (a controller's zero commands)."""
@@ -259,6 +261,14 @@ class ManagedNode(LogicNode, _LifecycleNode):
         self._finalized = True
         self.get_logger().info('shut down (finalized): exiting')
         return super().on_shutdown(state)
+
+    def on_error(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """After a transition raised: destroy all it and configure made; unconfigured again."""
+        self.get_logger().error(f'an error in a transition from {state.label}: the node is '
+                                'unconfigured again')
+        self.active = False
+        self.unconfigure(created_since(self, self._constructed))
+        return super().on_error(state)
 
     def start_inputs(self) -> None:
         """Create the logic's subscriptions and timers."""
@@ -349,6 +359,14 @@ class ManagedFleetControllerNode(ManagedNode, FleetControllerNode):
         """Return a zero command and a ``stopped`` status for each robot."""
         return [p for member in self.logic.members.values()
                 for p in member.idle(now, INACTIVE_REASON)]
+
+    def on_error(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """After a transition raised: destroy all it and configure made; unconfigured again."""
+        self.get_logger().error(f'an error in a transition from {state.label}: the node is '
+                                'unconfigured again')
+        self.active = False
+        self.unconfigure(created_since(self, self._constructed))
+        return super().on_error(state)
 
     def start_inputs(self) -> None:
         """Start the fleet's timer and every robot's subscriptions."""
