@@ -138,15 +138,19 @@ def test_ros2_launch_with_the_documented_arguments_converges_and_exits_0(shells,
     _clean_exits(launch, nodes)
 
 
-def test_ros2_launch_managed_brings_every_node_up_through_configure_and_activate(shells):
-    launch = shells('launch_managed.sh')
+@pytest.mark.parametrize('name, controllers', [
+    ('launch_managed.sh', [f'robot_{i}.controller' for i in range(1, 7)]),
+    ('launch_managed_fleet.sh', ['fleet_controller'])])
+def test_ros2_launch_managed_brings_every_node_up_through_configure_and_activate(
+        shells, name, controllers):
+    launch = shells(name)
     assert launch.wait(240) == 0, launch.output[-4000:]
     log = launch.output
-    for node in ('unicycle_sim', 'supervisor', *(f'robot_{i}.controller' for i in range(1, 7))):
+    for node in ('unicycle_sim', 'supervisor', *controllers):
         assert f'[{node}]: configured (inactive)' in log and f'[{node}]: active' in log, \
             (node, log[-4000:])
     assert 'Failed to make transition' not in log and 'every robot converged' in log, log[-4000:]
-    _clean_exits(launch, FLEET)
+    _clean_exits(launch, 2 + len(controllers))
 
 
 @pytest.mark.parametrize('name, neighbours', [('launch_robot.sh', 2),

@@ -1,0 +1,1 @@
+ros2 launch wpfcbf_ros case_study.launch.py managed:=true controllers:=fleet shutdown_on_converged:=true
