@@ -40,7 +40,8 @@ from wpfcbf_ros.params.schema import CONTROLLER
 from wpfcbf_ros.params.validate import validate_parameters
 from wpfcbf_ros.params.views import ControllerParameters
 
-__all__ = ['STALE_PERIODS', 'TRIGGER_SLACK', 'ControllerLogic', 'Pose', 'StepInputs']
+__all__ = ['STALE_PERIODS', 'TRIGGER_SLACK', 'ControllerLogic', 'Pose', 'StepInputs',
+           'odometry_problem']
 
 #: Under the odometry trigger, a compute waits at least this fraction of 1 / rate_hz after the
 #: last one (odometry every dt = 0.033 s must not be halved by a 30 Hz rate); a status at
@@ -53,6 +54,25 @@ STALE_PERIODS = 2.0
 
 #: A pose (x, y, phi) of a robot centre (m, rad).
 Pose = Tuple[float, float, float]
+
+
+def odometry_problem(msg: Odometry) -> Optional[str]:
+    """
+    Return what makes an odometry message unusable by any controller, or None.
+
+    A non-finite stamp or pose, or a pose read from a zero or non-unit quaternion. What else a
+    controller rejects (a stamp in the future, out of order) depends on the controller.
+    """
+    norm = msg.quaternion_norm
+    # one sum is finite exactly when its terms are, but for sums beyond the float range
+    if not math.isfinite(msg.stamp + msg.x + msg.y + msg.phi + norm) and \
+            not all(math.isfinite(v) for v in (msg.stamp, msg.x, msg.y, msg.phi, norm)):
+        return 'non-finite odometry'
+    if norm == 0.0:
+        return 'zero quaternion'
+    if abs(norm * norm - 1.0) > QUATERNION_TOLERANCE:
+        return 'non-unit quaternion'
+    return None
 
 
 @dataclass(frozen=True)
@@ -160,9 +180,15 @@ class ControllerLogic(NodeLogic):
             return []
         return callback
 
-    def take_odometry(self, source: str, msg: Odometry, now: float) -> bool:
-        """Store robot ``source``'s pose if :meth:`accept_odometry` takes it; return whether."""
-        if not self.accept_odometry(source, msg, now):
+    def take_odometry(self, source: str, msg: Odometry, now: float,
+                      checked: bool = False) -> bool:
+        """
+        Store robot ``source``'s pose if :meth:`accept_odometry` takes it; return whether.
+
+        ``checked``: the caller found no :func:`odometry_problem` in ``msg`` (a fleet controller
+        checks a message once for every robot that takes it).
+        """
+        if not self.accept_odometry(source, msg, now, checked):
             return False
         self._poses[source] = (msg.x, msg.y, msg.phi)
         if source == self.robot:
@@ -274,30 +300,26 @@ class ControllerLogic(NodeLogic):
             return SetResult(False, str(exc))
         return SetResult(True)
 
-    def accept_odometry(self, source: str, msg: Odometry, now: float) -> bool:
+    def accept_odometry(self, source: str, msg: Odometry, now: float,
+                        checked: bool = False) -> bool:
         """
         Return whether odometry from robot ``source`` may be used; count it if not.
 
-        Rejected: a non-finite stamp or pose, a pose read from a zero or non-unit quaternion,
-        a stamp more than ``odom_timeout`` ahead of the node's clock, and a stamp not after
-        the last one accepted from that robot (out of order, or a duplicate), unless the
-        node's clock is itself behind that stamp (time went back: a new simulation).
+        Rejected: what :func:`odometry_problem` finds (not looked for again when ``checked``),
+        a stamp more than ``odom_timeout`` ahead of the node's clock, and a stamp not after the
+        last one accepted from that robot (out of order, or a duplicate), unless the node's
+        clock is itself behind that stamp (time went back: a new simulation).
         """
-        norm = msg.quaternion_norm
-        last = self._stamps.get(source, -math.inf)
-        if not all(math.isfinite(v) for v in (msg.stamp, msg.x, msg.y, msg.phi, norm)):
-            reason = 'non-finite odometry'
-        elif norm == 0.0:
-            reason = 'zero quaternion'
-        elif abs(norm * norm - 1.0) > QUATERNION_TOLERANCE:
-            reason = 'non-unit quaternion'
-        elif msg.stamp > now + self.view.odom_timeout:
-            reason = 'odometry stamped in the future'
-        elif msg.stamp <= last <= now:
-            reason = 'duplicate odometry' if msg.stamp == last else 'odometry out of order'
-        else:
-            self._stamps[source] = msg.stamp
-            return True
+        reason = None if checked else odometry_problem(msg)
+        if reason is None:
+            last = self._stamps.get(source, -math.inf)
+            if msg.stamp > now + self.view.odom_timeout:
+                reason = 'odometry stamped in the future'
+            elif msg.stamp <= last <= now:
+                reason = 'duplicate odometry' if msg.stamp == last else 'odometry out of order'
+            else:
+                self._stamps[source] = msg.stamp
+                return True
         self.reject(f'{reason} from {source}')
         return False
 

@@ -55,7 +55,8 @@ import numpy as np
 
 from wpfcbf_ros.control.controller import ControlResult
 from wpfcbf_ros.fleet.batch import FleetController, FleetResult
-from wpfcbf_ros.nodes.controller import ControllerLogic, Pose, StepInputs, TRIGGER_SLACK
+from wpfcbf_ros.nodes.controller import (ControllerLogic, odometry_problem, Pose, StepInputs,
+                                         TRIGGER_SLACK)
 from wpfcbf_ros.nodes.logic import Handler, NodeLogic, Publication
 from wpfcbf_ros.nodes.messages import Odometry, ParameterChange
 from wpfcbf_ros.nodes.topics import admission_topic, CMD_VEL, odom_topic, parameter_topic, route
@@ -171,12 +172,14 @@ class FleetControllerLogic(NodeLogic):
             if math.isfinite(msg.stamp):
                 self._heard[source] = msg.stamp
             own = None
+            checked = odometry_problem(msg) is None     # else each member counts the rejection
             for member in self._takers.get(source, ()):
                 if member.robot == source:
                     own = member
                 else:
-                    member.take_odometry(source, msg, now)
-            if own is not None and own.take_odometry(source, msg, now) and own.triggered(now):
+                    member.take_odometry(source, msg, now, checked)
+            if own is not None and own.take_odometry(source, msg, now, checked) and \
+                    own.triggered(now):
                 self._pending.setdefault(source, now)
                 self._newest = max(self._newest, msg.stamp)
             if self._pending and self._complete():
