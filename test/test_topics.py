@@ -26,6 +26,7 @@ from dds_support import require
 from ros_support import require_rclpy
 
 from wpfcbf_ros.nodes import topics
+from wpfcbf_ros.nodes.diagnostics import DiagnosticRecord, DiagnosticReport, ERROR, OK
 from wpfcbf_ros.nodes.messages import (Admission, Clock, ControllerStatus, FleetEvents,
                                        FleetStatus, Marker, MarkerArray, Odometry,
                                        ParameterChange, PoseReset, Velocity)
@@ -55,6 +56,11 @@ MESSAGES = [
         Marker('stage', 3, 'text', 0.4, -0.1, 0.0, (0.0, 0.0, 0.06), (0.0, 0.5, 0.0, 1.0),
                text='robot_4: converged')))),
     ('/unicycle_sim/set_pose', PoseReset(5.0, 'robot_2', 0.4, -0.3, 0.5)),
+    ('/diagnostics', DiagnosticReport(9.5, (
+        DiagnosticRecord(ERROR, '/robot_1/controller: control', 'own odometry stale', 'robot_1',
+                         (('qp_status', 'stopped'), ('odometry_age', '0.512'))),
+        DiagnosticRecord(OK, '/robot_2/controller: control', 'optimal, stage nominal',
+                         'robot_2')))),
 ]
 IDS = [topic for topic, _ in MESSAGES]
 

@@ -32,7 +32,8 @@ from cyclonedds.idl import IdlStruct
 from cyclonedds.idl.annotations import final
 import cyclonedds.idl.types as t
 
-__all__ = ['BY_NAME', 'Clock', 'ColorRGBA', 'CompressedImage', 'DiagnosticStatus', 'Duration',
+__all__ = ['BY_NAME', 'Clock', 'ColorRGBA', 'CompressedImage', 'DiagnosticArray',
+           'DiagnosticStatus', 'Duration',
            'Header', 'KeyValue', 'Marker', 'MarkerArray', 'MeshFile', 'Odometry', 'Parameter',
            'ParameterEvent', 'ParameterValue', 'Point', 'Pose', 'PoseWithCovariance',
            'Quaternion', 'Time', 'Twist', 'TwistStamped', 'TwistWithCovariance', 'UVCoordinate',
@@ -178,6 +179,15 @@ class DiagnosticStatus(IdlStruct, typename='diagnostic_msgs::msg::dds_::Diagnost
 
 @final
 @dataclass
+class DiagnosticArray(IdlStruct, typename='diagnostic_msgs::msg::dds_::DiagnosticArray_'):
+    """diagnostic_msgs/msg/DiagnosticArray."""
+
+    header: Header = field(default_factory=Header)
+    status: t.sequence[DiagnosticStatus] = field(default_factory=list)
+
+
+@final
+@dataclass
 class ParameterValue(IdlStruct, typename='rcl_interfaces::msg::dds_::ParameterValue_'):
     """rcl_interfaces/msg/ParameterValue; ``type`` is a ParameterType constant."""
 
@@ -307,6 +317,7 @@ class MarkerArray(IdlStruct, typename='visualization_msgs::msg::dds_::MarkerArra
 #: Every type defined here, by its ROS name.
 BY_NAME = {ros_type_name(cls): cls for cls in (
     Time, Header, Point, Quaternion, Pose, PoseWithCovariance, Vector3, Twist, TwistStamped,
-    TwistWithCovariance, Odometry, KeyValue, DiagnosticStatus, ParameterValue, Parameter,
+    TwistWithCovariance, Odometry, KeyValue, DiagnosticStatus, DiagnosticArray, ParameterValue,
+    Parameter,
     ParameterEvent, Clock, Duration, ColorRGBA, CompressedImage, UVCoordinate, MeshFile, Marker,
     MarkerArray)}

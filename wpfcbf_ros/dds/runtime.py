@@ -26,6 +26,10 @@ The clock is the system's (seconds since the node started, monotonic), or with
 has started, no timer fires, no sample but ``/clock``'s reaches the logic, and a logic that has
 ``waiting(now)`` publishes what it returns once a second (the controller: a zero command and a
 status saying it waits).
+
+A logic with ``diagnostics(now)`` also publishes its statuses on ``/diagnostics`` every
+:data:`~wpfcbf_ros.nodes.diagnostics.DIAGNOSTICS_PERIOD` s of the node's clock (under
+``use_sim_time`` they pause with ``/clock``; the rclpy shell's run on the steady clock).
 """
 
 from collections import Counter
@@ -45,8 +49,9 @@ from cyclonedds.util import duration
 
 from wpfcbf_ros.dds.channels import Channel, channel, dds_qos, dds_topic_name
 from wpfcbf_ros.dds.faults import FaultPlan
+from wpfcbf_ros.nodes.diagnostics import DIAGNOSTICS_PERIOD, DiagnosticReport
 from wpfcbf_ros.nodes.logic import undecodable
-from wpfcbf_ros.nodes.topics import CLOCK_TOPIC, PUBLISHED
+from wpfcbf_ros.nodes.topics import CLOCK_TOPIC, DIAGNOSTICS_TOPIC, PUBLISHED
 
 __all__ = ['DdsNode', 'stderr_logger']
 
@@ -126,12 +131,18 @@ class DdsNode:
             self._waitset.attach(condition)
             self._readers.append((topic, reader, condition, ch, handler))
         self._writers: Dict[str, Tuple[DataWriter, Channel]] = {}
-        for topic in getattr(logic, 'publications', list)():
+        report = getattr(logic, 'diagnostics', None)
+        published = list(getattr(logic, 'publications', list)())
+        for topic in published + ([DIAGNOSTICS_TOPIC] if report is not None else []):
             ch = channel(topic, cmd_vel_stamped)
             self._writers[topic] = (DataWriter(participant, self._topic(topic, ch),
                                                qos=dds_qos(PUBLISHED)), ch)
         self._timers = [[period / rate_scale, period / rate_scale, handler]
                         for period, handler in logic.timers()]
+        if report is not None:
+            self._timers.append([DIAGNOSTICS_PERIOD, DIAGNOSTICS_PERIOD,
+                                 lambda now: [(DIAGNOSTICS_TOPIC,
+                                               DiagnosticReport(now, tuple(report(now))))]])
         self.faults.check(subscriptions, self._writers)
         self._held: List[Tuple[float, int, str, Any]] = []
         self._incoming: List[Tuple[float, int, Callable, Any]] = []

@@ -28,6 +28,7 @@ import numpy as np
 from wpfcbf_ros.control.controller import ControlResult, FcbfController
 from wpfcbf_ros.control.rows import virtual_point_speed
 from wpfcbf_ros.errors import ParameterError
+from wpfcbf_ros.nodes.diagnostics import controller_record, ControllerStep, DiagnosticRecord
 from wpfcbf_ros.fleet.admission import virtual_points
 from wpfcbf_ros.nodes.logic import (Handler, NodeLogic, Publication, QUATERNION_TOLERANCE,
                                     SetResult)
@@ -415,3 +416,22 @@ class ControllerLogic(NodeLogic):
             return False
         self._status_sent = (state, status.stamp)
         return True
+
+    def diagnostics(self, now: float) -> List[DiagnosticRecord]:
+        """
+        Return this robot's status on ``/diagnostics`` at ``now`` (the node's clock).
+
+        Its levels are :func:`~wpfcbf_ros.nodes.diagnostics.controller_record`'s, from the
+        last step's status, the age of the own odometry, the neighbours heard from and the
+        inputs rejected since the last report.
+        """
+        state = self._status_sent[0]     # qp_status, stage, deadlock, reason, ... of the last
+        own = self._poses.get(self.robot)
+        return [controller_record(
+            self.fqn, self.robot, odometry_age=None if own is None else now - self._own_stamp,
+            odom_timeout=self.view.odom_timeout,
+            step=None if state is None else ControllerStep(*state[:4]),
+            neighbours=self.view.neighbours,
+            heard=[n for n in self.view.neighbours if n in self._poses], stale=self.stale,
+            fresh_rejections=self.new_rejections(),
+            rejected_total=sum(self.rejected.values()))]

@@ -56,6 +56,7 @@ import numpy as np
 from wpfcbf_ros.control.controller import ControlResult
 from wpfcbf_ros.fleet.batch import FleetController, FleetResult
 from wpfcbf_ros.nodes.controller import ControllerLogic, Pose, StepInputs, TRIGGER_SLACK
+from wpfcbf_ros.nodes.diagnostics import DiagnosticRecord
 from wpfcbf_ros.nodes.logic import Handler, NodeLogic, Publication
 from wpfcbf_ros.nodes.messages import Odometry, ParameterChange
 from wpfcbf_ros.nodes.topics import admission_topic, CMD_VEL, odom_topic, parameter_topic, route
@@ -318,6 +319,11 @@ class FleetControllerLogic(NodeLogic):
             if statuses[i] != 'stopped':
                 answers[robot] = _result(result, i, statuses[i], deadlocks[i], per_robot)
         return answers
+
+    def diagnostics(self, now: float) -> List[DiagnosticRecord]:
+        """Return every member's status on ``/diagnostics`` (one per robot, as its own node)."""
+        return [record for member in self.members.values()
+                for record in member.diagnostics(now)]
 
 
 def _result(result: FleetResult, i: int, status: str, deadlock: str,

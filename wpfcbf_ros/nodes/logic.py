@@ -29,6 +29,8 @@ from collections import Counter
 from dataclasses import dataclass
 from typing import Any, Callable, Dict, List, Mapping, Tuple
 
+from wpfcbf_ros.nodes.diagnostics import new_rejections
+
 __all__ = ['QUATERNION_TOLERANCE', 'Handler', 'NodeLogic', 'Publication', 'SetResult',
            'undecodable']
 
@@ -72,6 +74,8 @@ class NodeLogic(abc.ABC):
         self.info: Callable[[str], None] = _ignore
         #: Inputs rejected so far, by reason.
         self.rejected: Counter = Counter()
+        #: What the last diagnostics report had counted of :attr:`rejected`.
+        self.reported: Counter = Counter()
 
     @property
     def params(self) -> Dict[str, Any]:
@@ -105,6 +109,10 @@ class NodeLogic(abc.ABC):
         n = self.rejected[reason]
         if _milestone(n):
             self.log(f'rejected input: {reason} ({n} so far)')
+
+    def new_rejections(self) -> Dict[str, int]:
+        """Return the inputs rejected since the last diagnostics report, by reason."""
+        return new_rejections(self.rejected, self.reported)
 
     def set_parameters(self, values: Mapping[str, Any], strict: bool = False) -> SetResult:
         """Refuse every change: the node's parameters are fixed at start."""

@@ -22,7 +22,10 @@ The rclpy executable is :mod:`wpfcbf_ros.ros.unicycle_sim_node`; over DDS it is
 import math
 from typing import Any, Dict, List, Mapping, Optional, Tuple
 
+import numpy as np
+
 from wpfcbf_ros.fleet.simulator import StepReport, UnicycleFleet
+from wpfcbf_ros.nodes.diagnostics import DiagnosticRecord, simulator_record
 from wpfcbf_ros.nodes.logic import Handler, NodeLogic, Publication, QUATERNION_TOLERANCE
 from wpfcbf_ros.nodes.messages import Clock, FleetEvents, Odometry, PoseReset, Velocity
 from wpfcbf_ros.nodes.topics import (CLOCK_TOPIC, cmd_vel_topic, EVENTS_TOPIC, odom_topic,
@@ -42,6 +45,8 @@ class SimulatorLogic(NodeLogic):
     """
 
     kind = 'simulator'
+    #: The node's fully qualified name, as its diagnostics name it.
+    fqn = '/unicycle_sim'
 
     def __init__(self, params: Mapping[str, Any]) -> None:
         super().__init__()
@@ -51,6 +56,8 @@ class SimulatorLogic(NodeLogic):
         #: Smallest distance between collision centres over every step so far (m).
         self.min_pair_distance = self.fleet.collisions()[1]
         self._odom_topics = [odom_topic(name) for name in self.fleet.names]
+        #: The simulated time of the last diagnostics report (None before the first).
+        self._reported_time: Optional[float] = None
 
     def subscriptions(self) -> Dict[str, Handler]:
         """Return every robot's ``cmd_vel``, and the pose resets."""
@@ -132,3 +139,25 @@ class SimulatorLogic(NodeLogic):
                 tuple(names[i] for i in report.timed_out), report.min_pair_distance)))
         out.append((CLOCK_TOPIC, Clock(now)))
         return out
+
+    def diagnostics(self, now: float) -> List[DiagnosticRecord]:
+        """
+        Return the simulator's status on ``/diagnostics``.
+
+        Its levels are :func:`~wpfcbf_ros.nodes.diagnostics.simulator_record`'s: whether
+        simulated time advanced since the last report, the robots commanded, the last step's
+        rule violations and the inputs rejected since the last report.
+        """
+        f = self.fleet
+        advanced = self._reported_time is None or f.time > self._reported_time
+        self._reported_time = f.time
+        report = self.last_report
+        names = f.names
+        return [simulator_record(
+            self.fqn, sim_time=f.time, clock_advanced=advanced, robots=names,
+            commanded=[names[i] for i in np.flatnonzero(np.isfinite(f.command_time))],
+            timed_out=[names[i] for i in report.timed_out] if report else [],
+            collisions=len(report.collisions) if report else 0,
+            wall_violations=len(report.wall_violations) if report else 0,
+            min_pair_distance=self.min_pair_distance, fresh_rejections=self.new_rejections(),
+            rejected_total=sum(self.rejected.values()))]

@@ -23,6 +23,7 @@ written with ``repr``, which round-trips exactly.
 from dataclasses import dataclass
 from typing import Dict, List, Sequence, Tuple
 
+from wpfcbf_ros.nodes.diagnostics import ERROR, OK, WARN
 from wpfcbf_ros.nodes.messages import Admission, ControllerStatus, FleetEvents, FleetStatus
 
 __all__ = [
@@ -45,8 +46,6 @@ __all__ = [
 ]
 
 Pairs = List[Tuple[str, str]]
-#: diagnostic_msgs/DiagnosticStatus levels.
-OK, WARN, ERROR = 0, 1, 2
 
 
 @dataclass(frozen=True)

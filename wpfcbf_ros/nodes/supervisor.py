@@ -20,7 +20,7 @@ The rclpy executable is :mod:`wpfcbf_ros.ros.supervisor_node`; over DDS it is
 """
 
 import math
-from typing import Any, Dict, List, Mapping, Tuple
+from typing import Any, Dict, List, Mapping, Set, Tuple
 
 import numpy as np
 
@@ -29,6 +29,7 @@ from wpfcbf_ros.control.controller import barrier_from_parameters
 from wpfcbf_ros.core.analysis import capacity_warning
 from wpfcbf_ros.fleet.admission import planner_from_parameters, virtual_points
 from wpfcbf_ros.fleet.algorithm1 import Algorithm1, resolve_mu_safe
+from wpfcbf_ros.nodes.diagnostics import DiagnosticRecord, supervisor_record
 from wpfcbf_ros.nodes.logic import Handler, NodeLogic, Publication
 from wpfcbf_ros.nodes.markers import fleet_markers, supervisor_boundary
 from wpfcbf_ros.nodes.messages import (Admission, ControllerStatus, FleetEvents, FleetStatus,
@@ -64,6 +65,8 @@ class SupervisorLogic(NodeLogic):
     """
 
     kind = 'supervisor'
+    #: The node's fully qualified name, as its diagnostics name it.
+    fqn = '/supervisor'
 
     def __init__(self, params: Mapping[str, Any], strict: bool = False) -> None:
         super().__init__()
@@ -92,6 +95,8 @@ class SupervisorLogic(NodeLogic):
         self.admission = planner_from_parameters(self.view)
         #: Each robot's last reported Upsilon (whether it is in G, for the admission).
         self.upsilons: Dict[str, float] = {}
+        #: The robots whose controller has sent a valid status.
+        self.heard: Set[str] = set()
 
     def subscriptions(self) -> Dict[str, Handler]:
         """Return the statuses, the simulator's events, and odometry (markers or admission on)."""
@@ -137,6 +142,7 @@ class SupervisorLogic(NodeLogic):
         if invalid:
             self.reject(invalid)
             return []
+        self.heard.add(msg.robot)
         self.deadlocks[msg.robot] = msg.deadlock
         self.stale[msg.robot] = tuple(n for n in msg.stale_neighbours if n in self.deadlocks)
         if msg.qp_status != 'stopped':
@@ -258,3 +264,23 @@ class SupervisorLogic(NodeLogic):
     def finished(self) -> bool:
         """Return whether every robot has converged and ``shutdown_on_converged`` is on."""
         return self.view.shutdown_on_converged and self.algorithm.all_converged
+
+    def diagnostics(self, now: float) -> List[DiagnosticRecord]:
+        """
+        Return the supervisor's status on ``/diagnostics``.
+
+        Its levels are :func:`~wpfcbf_ros.nodes.diagnostics.supervisor_record`'s: the robots
+        heard from, their stages, the stalls, the admissions (coordinated entry) and the
+        inputs rejected since the last report.
+        """
+        robots = self.view.robots
+        planner = self.admission
+        return [supervisor_record(
+            self.fqn, robots=robots, heard=[r for r in robots if r in self.heard],
+            stages=[(r, self.algorithm.stage(r)) for r in robots],
+            all_converged=self.algorithm.all_converged,
+            stalled=[r for r, state in self.deadlocks.items() if state in ('stalled', 'detour')],
+            admission=None if planner is None else (
+                int(np.count_nonzero(planner.admitted)) if planner.started else 0,
+                planner.started),
+            fresh_rejections=self.new_rejections(), rejected_total=sum(self.rejected.values()))]

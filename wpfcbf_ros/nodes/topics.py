@@ -23,7 +23,11 @@ entry and the robot it names, and nothing else reads a robot's name out of a top
 
 QoS: every publisher offers :data:`PUBLISHED` (RELIABLE, KEEP_LAST 10, VOLATILE: rclpy's
 ``create_publisher(..., 10)``); each entry says what its subscriptions request (odometry:
-the sensor-data profile, BEST_EFFORT, KEEP_LAST 5, which a RELIABLE publisher serves).
+the sensor-data profile, BEST_EFFORT, KEEP_LAST 5, which a RELIABLE publisher serves; the
+clock: BEST_EFFORT, KEEP_LAST 1, as rclpy's time source). Under rclpy, history, depth and
+reliability of each publisher and subscription can be overridden with the
+``qos_overrides.<topic>.<publisher|subscription>.<policy>`` parameters;
+:func:`markdown_qos_table` is the table of the reference.
 
 Codecs: ``encode(library, message, robot, stamped)`` makes the ROS message of a node logic's
 message with a transport's :class:`~wpfcbf_ros.nodes.wire.MessageLibrary`, stamped with the
@@ -41,6 +45,7 @@ from dataclasses import dataclass
 import functools
 from typing import Any, Callable, Dict, Optional, Sequence, Tuple
 
+from wpfcbf_ros.nodes.diagnostics import DiagnosticRecord, DiagnosticReport
 from wpfcbf_ros.nodes.messages import (Admission, Clock, ControllerStatus, FleetEvents,
                                        FleetStatus, MarkerArray, Odometry, ParameterChange,
                                        PoseReset, Velocity)
@@ -62,6 +67,8 @@ __all__ = [
     'CLOCK_QOS',
     'CLOCK_TOPIC',
     'CMD_VEL',
+    'DIAGNOSTICS',
+    'DIAGNOSTICS_TOPIC',
     'EVENTS_TOPIC',
     'FLEET_EVENTS',
     'FLEET_STATUS',
@@ -82,6 +89,7 @@ __all__ = [
     'admission_topic',
     'cmd_vel_topic',
     'controller_fqn',
+    'markdown_qos_table',
     'odom_topic',
     'parameter_topic',
     'route',
@@ -95,6 +103,11 @@ class Qos:
 
     reliable: bool
     depth: int
+
+    def describe(self) -> str:
+        """Return the profile as the reference says it (``reliable, keep last 10``)."""
+        return f'{"reliable" if self.reliable else "best effort"}, keep last {self.depth}, ' \
+               f'volatile'
 
 
 #: What every publisher of the nodes offers, and what most subscriptions request.
@@ -133,6 +146,8 @@ class TopicSpec:
     decode_cdr, encode_cdr
         The decoder and the encoder of its serialized ``ros_type`` messages (see the module's
         description), or None.
+    flow
+        Who publishes it and who takes it, as the reference says.
 
     """
 
@@ -146,6 +161,7 @@ class TopicSpec:
     stamped_type: str = ''
     decode_cdr: Optional[Callable[[bytes, float], Any]] = None
     encode_cdr: Optional[Callable[[Any, str], bytes]] = None
+    flow: str = ''
 
     @property
     def per_robot(self) -> bool:
@@ -262,6 +278,39 @@ def _diagnostic(to_diagnostic: Callable[[Any], Diagnostic]) -> Callable[..., Any
     return encode
 
 
+def _diagnostic_array(library: MessageLibrary, report: DiagnosticReport, robot: str,
+                      stamped: bool) -> Any:
+    msg = library.new(DIAGNOSTIC_ARRAY_TYPE)
+    set_stamp(msg.header.stamp, report.stamp)
+    statuses = []
+    for record in report.statuses:
+        status = library.new(DIAGNOSTIC_TYPE)
+        status.level = library.byte(record.level)
+        status.name, status.message = record.name, record.message
+        status.hardware_id = record.hardware_id
+        values = []
+        for key, value in record.values:
+            kv = library.new('diagnostic_msgs/msg/KeyValue')
+            kv.key, kv.value = key, value
+            values.append(kv)
+        status.values = values
+        statuses.append(status)
+    msg.status = statuses
+    return msg
+
+
+def _level(value: Any) -> int:
+    """Return a DiagnosticStatus level as an int (rclpy gives ``bytes``, the others an int)."""
+    return value[0] if isinstance(value, (bytes, bytearray)) else int(value)
+
+
+def _read_diagnostic_array(msg: Any, now: float) -> DiagnosticReport:
+    return DiagnosticReport(stamp_to_seconds(msg.header.stamp), tuple(
+        DiagnosticRecord(_level(s.level), s.name, s.message, s.hardware_id,
+                         tuple((kv.key, kv.value) for kv in s.values))
+        for s in msg.status))
+
+
 def _pairs(from_pairs: Callable[[Sequence[Tuple[str, str]], float], Any]
            ) -> Callable[[Any, float], Any]:
     def decode(msg: Any, now: float) -> Any:
@@ -324,57 +373,70 @@ def _read_markers(msg: Any, now: float) -> MarkerArray:
 
 ODOMETRY_TYPE = 'nav_msgs/msg/Odometry'
 DIAGNOSTIC_TYPE = 'diagnostic_msgs/msg/DiagnosticStatus'
+DIAGNOSTIC_ARRAY_TYPE = 'diagnostic_msgs/msg/DiagnosticArray'
 
 #: A robot's odometry (frame ``odom``, child ``<robot>/base_link``): simulator -> every node.
 ODOM = TopicSpec('/{robot}/odom', ODOMETRY_TYPE, Odometry, SENSOR_DATA, _odometry,
                  _read_odometry, own_name='odom', decode_cdr=_read_odometry_cdr,
-                 encode_cdr=odometry_cdr)
+                 encode_cdr=odometry_cdr,
+                 flow='simulator or robot → controllers, supervisor')
 #: A robot's velocity command: its controller -> the simulator or the robot.
 CMD_VEL = TopicSpec('/{robot}/cmd_vel', 'geometry_msgs/msg/Twist', Velocity, PUBLISHED, _twist,
                     read_velocity, own_name='cmd_vel',
-                    stamped_type='geometry_msgs/msg/TwistStamped', encode_cdr=_twist_cdr)
+                    stamped_type='geometry_msgs/msg/TwistStamped', encode_cdr=_twist_cdr,
+                    flow='controller → simulator or robot')
 #: A controller's status: controller -> supervisor.
 STATUS = TopicSpec('/{robot}/fcbf_status', DIAGNOSTIC_TYPE, ControllerStatus, PUBLISHED,
                    _diagnostic(status_diagnostic), _pairs(status_from_pairs),
-                   own_name='fcbf_status', encode_cdr=_diagnostic_cdr(status_diagnostic))
+                   own_name='fcbf_status', encode_cdr=_diagnostic_cdr(status_diagnostic),
+                   flow='controller → supervisor')
 #: The supervisor's admission of a robot into G (coordinated entry): supervisor -> controller.
 ADMISSION = TopicSpec('/{robot}/admission', DIAGNOSTIC_TYPE, Admission, PUBLISHED,
                       _diagnostic(admission_diagnostic), _pairs(admission_from_pairs),
-                      own_name='admission', encode_cdr=_diagnostic_cdr(admission_diagnostic))
+                      own_name='admission', encode_cdr=_diagnostic_cdr(admission_diagnostic),
+                      flow='supervisor → controller (coordinated entry)')
 #: Parameter changes for a robot's controller (a stage switch in process and over DDS; under ROS
 #: 2 the supervisor uses the parameter services, and the rclpy controller takes this topic too).
 #: It is not named ``set_parameters``, the parameter service's name.
 PARAMETER_REQUESTS = TopicSpec('/{robot}/controller/parameter_requests',
                                'rcl_interfaces/msg/ParameterEvent', ParameterChange, PUBLISHED,
                                _parameter_event, _read_parameter_event,
-                               own_name='~/parameter_requests')
+                               own_name='~/parameter_requests',
+                               flow='supervisor over DDS → controller')
 #: Simulated time, published by the simulator, for nodes with ``use_sim_time``.
 CLOCK = TopicSpec('/clock', 'rosgraph_msgs/msg/Clock', Clock, CLOCK_QOS, _clock, _read_clock,
-                  encode_cdr=_clock_cdr)
+                  encode_cdr=_clock_cdr, flow='simulator → nodes with `use_sim_time`')
 #: Collisions, wall violations, command timeouts and pose resets found by the simulator.
 FLEET_EVENTS = TopicSpec('/fleet/events', DIAGNOSTIC_TYPE, FleetEvents, PUBLISHED,
                          _diagnostic(events_diagnostic), _pairs(events_from_pairs),
-                         encode_cdr=_diagnostic_cdr(events_diagnostic))
+                         encode_cdr=_diagnostic_cdr(events_diagnostic),
+                         flow='simulator → supervisor')
 #: The supervisor's stages of every robot.
 FLEET_STATUS = TopicSpec('/fleet/status', DIAGNOSTIC_TYPE, FleetStatus, PUBLISHED,
                          _diagnostic(fleet_status_diagnostic), _pairs(fleet_status_from_pairs),
-                         encode_cdr=_diagnostic_cdr(fleet_status_diagnostic))
+                         encode_cdr=_diagnostic_cdr(fleet_status_diagnostic),
+                         flow='supervisor')
 #: The supervisor's markers of G and the robots (frame ``odom``), for RViz and Foxglove.
 MARKERS = TopicSpec('/fleet/markers', 'visualization_msgs/msg/MarkerArray', MarkerArray,
-                    PUBLISHED, _markers, _read_markers)
+                    PUBLISHED, _markers, _read_markers, flow='supervisor → RViz, Foxglove')
 #: Poses to set in the simulator (child frame ``<robot>/base_link`` names the robot).
 SET_POSE = TopicSpec('/unicycle_sim/set_pose', ODOMETRY_TYPE, PoseReset, PUBLISHED, _pose_reset,
-                     _read_pose_reset)
+                     _read_pose_reset, flow='anyone → simulator')
+#: Every node's statuses, once a second (:mod:`~wpfcbf_ros.nodes.diagnostics`).
+DIAGNOSTICS = TopicSpec('/diagnostics', DIAGNOSTIC_ARRAY_TYPE, DiagnosticReport, PUBLISHED,
+                        _diagnostic_array, _read_diagnostic_array,
+                        flow='every node → diagnostic_aggregator, rqt_robot_monitor')
 
 #: Every topic of the nodes.
 TOPICS = (ODOM, CMD_VEL, STATUS, ADMISSION, PARAMETER_REQUESTS, CLOCK, FLEET_EVENTS,
-          FLEET_STATUS, MARKERS, SET_POSE)
+          FLEET_STATUS, MARKERS, SET_POSE, DIAGNOSTICS)
 
 _FLEET: Dict[str, TopicSpec] = {spec.pattern: spec for spec in TOPICS if not spec.per_robot}
 _PER_ROBOT: Dict[str, TopicSpec] = {spec.pattern[len(_ROBOT):]: spec for spec in TOPICS
                                     if spec.per_robot}
 
 CLOCK_TOPIC = CLOCK.name()
+DIAGNOSTICS_TOPIC = DIAGNOSTICS.name()
 EVENTS_TOPIC = FLEET_EVENTS.name()
 FLEET_STATUS_TOPIC = FLEET_STATUS.name()
 MARKERS_TOPIC = MARKERS.name()
@@ -430,3 +492,26 @@ def status_topic(robot: str) -> str:
 def parameter_topic(robot: str) -> str:
     """Return the topic on which ``robot``'s controller takes parameter changes."""
     return PARAMETER_REQUESTS.name(robot)
+
+
+def _short_type(ros_type: str) -> str:
+    package, _, name = ros_type.split('/')
+    return f'{package}/{name}'
+
+
+def markdown_qos_table() -> str:
+    """
+    Return the reference table of every topic: its type, QoS on each side, who talks on it.
+
+    The override parameter names the topic as the node resolves it (``/robot_1/odom``).
+    """
+    lines = ['| topic | type | publishers offer | subscriptions request | from → to |',
+             '| --- | --- | --- | --- | --- |']
+    for spec in TOPICS:
+        kind = f'`{_short_type(spec.ros_type)}`'
+        if spec.stamped_type:
+            kind += f', or `{_short_type(spec.stamped_type)}` with `cmd_vel_stamped`'
+        topic = spec.pattern.replace('{robot}', '<robot>')
+        lines.append(f'| `{topic}` | {kind} | {PUBLISHED.describe()} | {spec.qos.describe()} '
+                     f'| {spec.flow} |')
+    return '\n'.join(lines)

@@ -34,8 +34,9 @@ __all__ = ['check_ros_arguments', 'parameter_table']
 _WITH_VALUE = ('-r', '--remap', '-e', '--enclave', '--log-level', '--log-config-file',
                '--log-file-name')
 
-#: ``[node:]name:=value``: rcl's parameter rule (a node name token, dotted name tokens).
-_RULE = re.compile(r'(?:(?P<node>\w+):)?(?P<name>\w+(?:\.\w+)*):=(?P<value>.*)', re.DOTALL)
+#: ``[node:]name:=value``: rcl's parameter rule (a node name token, dotted name tokens, which
+#: may hold a topic's slashes: ``qos_overrides./robot_1/odom.subscription.depth``).
+_RULE = re.compile(r'(?:(?P<node>\w+):)?(?P<name>\w+(?:\.[\w/]+)*):=(?P<value>.*)', re.DOTALL)
 
 
 def parameter_table(argv: Sequence[str]) -> ParameterTable:

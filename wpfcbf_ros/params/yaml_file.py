@@ -40,6 +40,7 @@ from typing import Any, Dict, Iterable, List, Mapping, Optional, Sequence, Tuple
 
 from wpfcbf_ros.errors import ParameterError
 from wpfcbf_ros.params.rcl_yaml import node_key_matches, ParameterTable, RclYamlError, UNSET
+from wpfcbf_ros.params.qos_overrides import check_qos_override, is_qos_override
 from wpfcbf_ros.params.schema import ParamSpec, ROS_BUILTIN
 from wpfcbf_ros.params.validate import check_value
 
@@ -141,7 +142,8 @@ def check_node_keys(blocks: ParameterFile, fqn: str, schema: Mapping[str, ParamS
 
     A key of a block naming the node must be one of its parameters (or a ROS built-in such as
     ``use_sim_time``); a key of a wildcard block must be declared by one of ``package``'s tables
-    (every node of the package), when they are given.
+    (every node of the package), when they are given. A QoS override
+    (:mod:`~wpfcbf_ros.params.qos_overrides`) may reach any node, and its value is checked.
 
     Raises
     ------
@@ -150,8 +152,15 @@ def check_node_keys(blocks: ParameterFile, fqn: str, schema: Mapping[str, ParamS
 
     """
     for key, values in _matching(blocks, fqn):
-        for name in values:
+        for name, value in values.items():
             if name in schema or name in ROS_BUILTIN:
+                continue
+            if is_qos_override(name):
+                try:
+                    check_qos_override(name, value)
+                except ParameterError as exc:
+                    raise ParameterError(name, f'{exc.reason} (in {source}, block {key})') \
+                        from None
                 continue
             if _names_node(key):
                 raise ParameterError(name, f'unknown parameter of {fqn} (in {source}, '
@@ -169,6 +178,7 @@ def unknown_keys(blocks: ParameterFile,
     for key, values in blocks.items():
         reached = [schema for fqn, schema in nodes if node_key_matches(key, fqn)]
         for name in values:
-            if name not in ROS_BUILTIN and not any(name in schema for schema in reached):
+            if name not in ROS_BUILTIN and not is_qos_override(name) and \
+                    not any(name in schema for schema in reached):
                 unknown[name] = key
     return unknown

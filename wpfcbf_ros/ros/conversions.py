@@ -24,15 +24,15 @@ import importlib
 from typing import Any
 
 from geometry_msgs.msg import TransformStamped  # type: ignore[import-untyped]
-from rclpy.qos import QoSProfile, ReliabilityPolicy
+from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from wpfcbf_ros.core.angles import quaternion_from_yaw
 from wpfcbf_ros.nodes.messages import Odometry
 from wpfcbf_ros.nodes.topics import Qos, route
 from wpfcbf_ros.nodes.wire import base_frame, MessageLibrary, ODOM_FRAME, set_stamp
 
-__all__ = ['RCLPY_MESSAGES', 'from_ros', 'message_class', 'qos_profile', 'to_ros',
-           'transform_msg']
+__all__ = ['RCLPY_MESSAGES', 'describe_qos', 'from_ros', 'message_class', 'qos_profile',
+           'to_ros', 'transform_msg']
 
 
 @functools.cache
@@ -54,6 +54,29 @@ def qos_profile(qos: Qos) -> QoSProfile:
     """Return the rclpy QoS profile of one of the table's (KEEP_LAST, VOLATILE)."""
     return QoSProfile(depth=qos.depth, reliability=ReliabilityPolicy.RELIABLE if qos.reliable
                       else ReliabilityPolicy.BEST_EFFORT)
+
+
+#: A QoS duration this long or longer (ns) is unset: infinite.
+_UNSET_DURATION = 10 ** 18
+
+
+def describe_qos(profile: QoSProfile) -> str:
+    """
+    Return an rclpy QoS profile as the logs say it: ``best effort, keep last 5, volatile``.
+
+    A deadline, a lifespan or a liveliness lease is named only when it is set (the graph gives
+    an unset one as about 2^31 s or more); a policy the graph does not report is left out.
+    """
+    history = f'keep last {profile.depth}' if profile.history == HistoryPolicy.KEEP_LAST \
+        else profile.history.name.lower().replace('_', ' ')
+    parts = [name for name in (profile.reliability.name.lower().replace('_', ' '), history,
+                               profile.durability.name.lower().replace('_', ' '))
+             if name != 'unknown']     # the graph does not report a peer's history
+    for name in ('deadline', 'lifespan', 'liveliness_lease_duration'):
+        duration = getattr(profile, name)
+        if 0 < duration.nanoseconds < _UNSET_DURATION:
+            parts.append(f'{name.replace("_", " ")} {duration.nanoseconds * 1e-9:g} s')
+    return ', '.join(parts)
 
 
 def to_ros(topic: str, message: Any, stamped: bool = False) -> Any:

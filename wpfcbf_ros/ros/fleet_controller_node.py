@@ -111,6 +111,9 @@ class RobotControllerNode(ControllerNode):
         if self in self.fleet.robot_nodes:
             self.fleet.restart_timers()
 
+    def wire_diagnostics(self) -> None:
+        """Publish no diagnostics: ``/fleet_controller`` reports every robot's, in one array."""
+
     def send(self, publications: List[Publication]) -> None:
         """Publish what a step gave, on whichever robot's node each topic belongs to."""
         self.fleet.send(publications)

@@ -24,6 +24,7 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 
 from wpfcbf_ros.errors import ParameterError
+from wpfcbf_ros.params.qos_overrides import is_qos_override
 from wpfcbf_ros.params.ros_declarations import ros_declaration
 from wpfcbf_ros.params.schema import ParamSpec
 
@@ -94,8 +95,15 @@ def validation_callback(apply: Callable[[Dict[str, Any]], Any]) -> Callable:
 
     ``apply(values)`` validates and applies atomically and returns an object with
     ``successful`` and ``reason`` (the logic's ``SetResult``); on rejection nothing changes.
+    The QoS override parameters (``qos_overrides.``...), which rclpy declares read-only as the
+    node creates its publishers and subscriptions, are rclpy's to check, not the logic's:
+    ``apply`` is not called for them.
     """
     def callback(parameters: List[Parameter]) -> SetParametersResult:
-        result = apply({p.name: python_value(p.value) for p in parameters})
+        values = {p.name: python_value(p.value) for p in parameters
+                  if not is_qos_override(p.name)}
+        if not values:
+            return SetParametersResult(successful=True)
+        result = apply(values)
         return SetParametersResult(successful=result.successful, reason=result.reason)
     return callback

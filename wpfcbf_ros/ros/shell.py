@@ -27,24 +27,33 @@ from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence
 
 import rclpy
 from rclpy.clock import Clock, ClockType
+from rclpy.event_handler import (PublisherEventCallbacks, QoSRequestedIncompatibleQoSInfo,
+                                 SubscriptionEventCallbacks)
+from rclpy.exceptions import ParameterException
 from rclpy.executors import Executor, ExternalShutdownException
 import rclpy.logging
 from rclpy.node import Node
+from rclpy.publisher import Publisher
+from rclpy.qos import QoSCompatibility, QoSPolicyKind, QoSProfile, qos_check_compatible
+from rclpy.qos_overriding_options import InvalidQosOverridesError, QoSOverridingOptions
 from rclpy.signals import SignalHandlerOptions
+from rclpy.subscription import Subscription
 from rclpy.timer import Timer
 
 from wpfcbf_ros.errors import ParameterError
+from wpfcbf_ros.nodes.diagnostics import DIAGNOSTICS_PERIOD, DiagnosticReport
 from wpfcbf_ros.nodes.logic import Handler, NodeLogic, Publication, SetResult, undecodable
-from wpfcbf_ros.nodes.topics import PUBLISHED, Route, route
+from wpfcbf_ros.nodes.topics import DIAGNOSTICS_TOPIC, PUBLISHED, Route, route
+from wpfcbf_ros.params.qos_overrides import POLICIES, PREFIX
 from wpfcbf_ros.params.ros_arguments import check_ros_arguments
 from wpfcbf_ros.params.schema import ParamSpec
 from wpfcbf_ros.ros import stop
-from wpfcbf_ros.ros.conversions import message_class, qos_profile, RCLPY_MESSAGES
+from wpfcbf_ros.ros.conversions import describe_qos, message_class, qos_profile, RCLPY_MESSAGES
 from wpfcbf_ros.ros.executor import make_executor
 from wpfcbf_ros.ros.parameters import declare_from_schema, validation_callback
 
-__all__ = ['EndpointTypeCheck', 'LogicNode', 'StartError', 'build_logic', 'node_seconds', 'run',
-           'steady_timer']
+__all__ = ['EndpointTypeCheck', 'IncompatibleQos', 'LogicNode', 'StartError', 'build_logic',
+           'node_seconds', 'run', 'steady_timer']
 
 #: The longest the spin loop waits before it looks at the stop flag again (s).
 SPIN_PERIOD = 0.05
@@ -116,6 +125,80 @@ class EndpointTypeCheck:
                     f'({self.hint})')
 
 
+def _node_fqn(namespace: str, name: str) -> str:
+    return f'{namespace.rstrip("/")}/{name}'
+
+
+class IncompatibleQos:
+    """
+    Log an error when a peer of one of the node's endpoints cannot match its QoS.
+
+    DDS connects a publisher and a subscription only if the publisher offers at least what the
+    subscription requests (a best-effort publisher cannot serve a reliable subscription; an
+    offered deadline must be no longer than the requested one). Otherwise no message passes,
+    and only the middleware's incompatible-QoS event says so: this is its callback, for the
+    endpoint of ``side`` (``publisher`` or ``subscription``) on ``topic`` (resolved). The line
+    names the topic, the policy the middleware reports, each peer whose profile does not match
+    (its node and profile, from the graph) and, for a policy the node takes overrides of, the
+    parameter that sets this side's.
+    """
+
+    def __init__(self, node: Node, topic: str, side: str) -> None:
+        self.node = node
+        self.topic = topic
+        self.side = side
+        #: The endpoint, once created (its QoS is the one used, overrides applied).
+        self.endpoint: Optional[Any] = None
+
+    def own_profile(self) -> Optional[QoSProfile]:
+        """
+        Return this endpoint's QoS as the graph reports it, or as it was created.
+
+        The graph's profiles are compared with each other: it reports an unset deadline or
+        lease differently from a profile made in Python.
+        """
+        me = _node_fqn(self.node.get_namespace(), self.node.get_name())
+        mine = self.node.get_publishers_info_by_topic(self.topic) if self.side == 'publisher' \
+            else self.node.get_subscriptions_info_by_topic(self.topic)
+        for info in mine:
+            if _node_fqn(info.node_namespace, info.node_name) == me:
+                return info.qos_profile
+        return self.endpoint.qos_profile if self.endpoint is not None else None
+
+    def peers(self, own: QoSProfile) -> List[str]:
+        """Return the peer endpoints whose QoS does not match ``own``: node (profile: why)."""
+        if self.side == 'publisher':
+            infos = self.node.get_subscriptions_info_by_topic(self.topic)
+        else:
+            infos = self.node.get_publishers_info_by_topic(self.topic)
+        out = []
+        for info in infos:
+            pair = (own, info.qos_profile) if self.side == 'publisher' \
+                else (info.qos_profile, own)
+            compatibility, reason = qos_check_compatible(*pair)
+            if compatibility == QoSCompatibility.ERROR:
+                why = '; '.join(part.strip().removeprefix('ERROR:').strip()
+                                for part in reason.split(';') if part.strip())
+                out.append(f'{_node_fqn(info.node_namespace, info.node_name)} '
+                           f'({describe_qos(info.qos_profile)}: {why})')
+        return out
+
+    def __call__(self, event: QoSRequestedIncompatibleQoSInfo) -> None:
+        """Log the incompatibility the middleware reports."""
+        policy = QoSPolicyKind(event.last_policy_kind).name.lower()
+        own = self.own_profile()
+        other = 'subscription' if self.side == 'publisher' else 'publisher'
+        peers = ', '.join(self.peers(own)) if own is not None else ''
+        created = self.endpoint.qos_profile if self.endpoint is not None else own
+        mine = f' ({describe_qos(created)})' if created is not None else ''
+        hint = f'; {PREFIX}.{self.topic}.{self.side}.{policy} sets this side\'s' \
+            if policy in POLICIES else ''
+        self.node.get_logger().error(
+            f'{self.topic}: incompatible QoS, policy {policy}: this {self.side}{mine} and the '
+            f'{other} of {peers or "a peer not in the graph yet"}: no message passes between '
+            f'them{hint}')
+
+
 class LogicNode(Node):
     """
     A node logic as an rclpy node.
@@ -157,6 +240,8 @@ class LogicNode(Node):
         self._timer_clock: Optional[Clock] = None
         self._rate_scale = 1.0
         self.wait_timer: Optional[Timer] = None
+        #: The timer of ``/diagnostics`` (None: the logic reports none).
+        self.diagnostics_timer: Optional[Timer] = None
 
     def wire(self, inlets: Optional[Mapping[str, Callable[[Any], None]]] = None,
              outlets: Optional[Mapping[str, Callable[[Any], None]]] = None,
@@ -178,9 +263,30 @@ class LogicNode(Node):
             self._timer_clock = Clock(clock_type=ClockType.STEADY_TIME)
         self._rate_scale = rate_scale
         self.restart_timers()
+        self.wire_diagnostics()
         if self.use_sim_time and hasattr(self.logic, 'waiting'):
             self.wait_timer = steady_timer(self, WAITING_PERIOD, self.wait_callback)
         self.send(self.logic.start())
+
+    def wire_diagnostics(self) -> None:
+        """
+        Publish the logic's ``diagnostics(now)`` on ``/diagnostics``, if it has that method.
+
+        One DiagnosticArray every :data:`~wpfcbf_ros.nodes.diagnostics.DIAGNOSTICS_PERIOD` s of
+        the steady clock: the statuses keep coming when ``/clock`` stops or has not started,
+        which is when they matter, and at the rate diagnostic_aggregator expects whatever the
+        simulation's real-time factor. The array and the rules are stamped and judged with the
+        node's clock (:meth:`now`), the clock the node's messages are stamped in.
+        """
+        report = getattr(self.logic, 'diagnostics', None)
+        if report is None:
+            return
+        publish = self.publisher(DIAGNOSTICS_TOPIC)
+
+        def callback() -> None:
+            now = self.now()
+            publish(DiagnosticReport(now, tuple(report(now))))
+        self.diagnostics_timer = steady_timer(self, DIAGNOSTICS_PERIOD, callback)
 
     def ros_name(self, r: Route) -> str:
         """Return the name this node gives a topic: relative for its robot's own topics."""
@@ -190,8 +296,8 @@ class LogicNode(Node):
     def publisher(self, topic: str) -> Callable[[Any], None]:
         """Create the publisher of ``topic``; return what publishes a logic message on it."""
         r = route(topic)
-        publisher = self.create_publisher(message_class(r.ros_type(self.stamped)),
-                                          self.ros_name(r), qos_profile(PUBLISHED))
+        publisher = self.create_endpoint(Publisher, message_class(r.ros_type(self.stamped)),
+                                         self.ros_name(r), qos_profile(PUBLISHED))
         self.endpoints[topic] = publisher
         # bytes where the table writes them (rclpy publishes them as they are), else a message
         encode = r.cdr_encoder(self.stamped) or r.encoder(RCLPY_MESSAGES, self.stamped)
@@ -225,9 +331,40 @@ class LogicNode(Node):
                             self.get_logger().warning)
                 return
             self.send(handler(message, now))
-        self.endpoints[topic] = self.create_subscription(
-            message_class(r.ros_type(self.stamped)), self.ros_name(r), inlet or callback,
-            qos_profile(r.spec.qos), raw=raw_decode is not None)
+        self.endpoints[topic] = self.create_endpoint(
+            Subscription, message_class(r.ros_type(self.stamped)), self.ros_name(r),
+            qos_profile(r.spec.qos), callback=inlet or callback, raw=raw_decode is not None)
+
+    def create_endpoint(self, kind: type, msg_type: type, name: str, qos: QoSProfile,
+                        **kwargs: Any) -> Any:
+        """
+        Create a publisher or a subscription (``kind``), its QoS overridable, its events logged.
+
+        The history, depth and reliability of ``qos`` can be overridden by the read-only
+        parameters ``qos_overrides.<topic>.<publisher|subscription>.<policy>`` that rclpy
+        declares here (``QoSOverridingOptions.with_default_policies()``); an incompatible
+        peer is logged as an error (:class:`IncompatibleQos`). An override rclpy refuses is
+        logged as fatal and raises :class:`StartError`. ``kwargs`` go to
+        ``create_subscription`` (``callback``, ``raw``).
+        """
+        side = 'publisher' if kind is Publisher else 'subscription'
+        log = IncompatibleQos(self, self.resolve_topic_name(name), side)
+        options = QoSOverridingOptions.with_default_policies()
+        endpoint: Any
+        try:
+            if kind is Publisher:
+                endpoint = self.create_publisher(
+                    msg_type, name, qos, qos_overriding_options=options,
+                    event_callbacks=PublisherEventCallbacks(incompatible_qos=log))
+            else:
+                endpoint = self.create_subscription(
+                    msg_type, name, kwargs.pop('callback'), qos, qos_overriding_options=options,
+                    event_callbacks=SubscriptionEventCallbacks(incompatible_qos=log), **kwargs)
+        except (ParameterException, InvalidQosOverridesError, RuntimeError) as exc:
+            self.get_logger().fatal(f'invalid parameters: {PREFIX}.{log.topic}.{side}: {exc}')
+            raise StartError(str(exc)) from None
+        log.endpoint = endpoint
+        return endpoint
 
     def restart_timers(self) -> None:
         """(Re)create the logic's timers, from what its ``timers()`` says now."""
