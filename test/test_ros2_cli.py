@@ -182,3 +182,19 @@ def test_ros2_run_and_ros2_param_as_documented(shells, tmp_path):
     assert kept.proc.returncode == 0 and 'Double value is: 0.5' in kept.output, kept.output
     controller.ctrl_c()
     assert controller.wait(30) == 0, controller.output
+
+
+def test_a_documented_qos_override_and_diagnostics_through_ros2(shells):
+    controller = shells('run_controller_qos_override.sh')
+    assert wait_for(lambda: 'FCBF controller for robot_1' in controller.output, 90), \
+        controller.output
+    get = _until_found(lambda: shells('param_get_qos_override.sh'))
+    assert get.proc.returncode == 0 and 'String value is: reliable' in get.output, get.output
+    echo = shells('topic_echo_diagnostics.sh')
+    assert wait_for(lambda: "name: '/robot_1/controller: control'" in echo.output and
+                    'no odometry of its own yet' in echo.output, 60), echo.output
+    echo.ctrl_c()
+    echo.wait(30)
+    controller.ctrl_c()
+    assert controller.wait(30) == 0, controller.output
+    assert 'Traceback' not in controller.output

@@ -16,8 +16,9 @@
 Sphinx extension: the reference tables, generated from the code at every build.
 
 Before Sphinx reads the sources it writes ``reference/_generated/``: each node's parameter
-table (from the parameter schema), the controller's runtime safety directions, and the
-command reference (from the ``wpfcbf`` parsers). The pages include them, so the published
+table (from the parameter schema), the controller's runtime safety directions, the command
+reference (from the ``wpfcbf`` parsers), the topics and their QoS (from the topic table) and
+the statuses of ``/diagnostics`` (from their rules). The pages include them, so the published
 reference cannot drift from the code. Sphinx passes its application as ``app``; the module
 imports nothing of Sphinx, so the tests can check the generated files without it.
 """
@@ -27,6 +28,7 @@ import re
 from typing import Any, List
 
 from wpfcbf_ros.cli.reference import markdown_reference
+from wpfcbf_ros.nodes import diagnostics, topics
 from wpfcbf_ros.params import safety
 from wpfcbf_ros.params.docs import markdown_table
 from wpfcbf_ros.params.schema import NODE_SCHEMAS
@@ -38,6 +40,8 @@ def generated_files() -> dict:
              for node, schema in NODE_SCHEMAS.items()}
     files['controller-safety.md'] = safety.markdown_table()
     files['cli.md'] = markdown_reference()
+    files['topics-qos.md'] = topics.markdown_qos_table()
+    files['diagnostics.md'] = diagnostics.markdown_reference()
     return files
 
 

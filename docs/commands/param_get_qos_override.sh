@@ -1,0 +1,1 @@
+ros2 param get /robot_1/controller qos_overrides./robot_1/odom.subscription.reliability

@@ -1,0 +1,1 @@
+ros2 topic echo /diagnostics diagnostic_msgs/msg/DiagnosticArray
