@@ -39,6 +39,7 @@ runtime = require('wpfcbf_ros.dds.runtime')
 
 from wpfcbf_ros.cli.main import main as wpfcbf  # noqa: E402
 from wpfcbf_ros.nodes.simulator import SimulatorLogic  # noqa: E402
+from wpfcbf_ros.nodes.supervisor import SupervisorLogic  # noqa: E402
 from wpfcbf_ros.nodes.messages import PoseReset, Velocity  # noqa: E402
 
 
@@ -276,3 +277,25 @@ def test_without_cyclonedds_the_commands_say_how_to_install_it(monkeypatch, caps
     monkeypatch.setitem(sys.modules, 'cyclonedds', None)
     assert wpfcbf(['fleet', '--out', 'unused', '--loopback']) == 2
     assert "pip install 'wpfcbf_ros[dds]'" in capsys.readouterr().err
+
+
+class DiagnosticsListener(Listener):
+    """Keeps what arrives on ``/diagnostics``."""
+
+    def subscriptions(self):
+        return {'/diagnostics': self.callback}
+
+
+def test_a_logic_with_diagnostics_publishes_them_once_a_second(ros_domain):
+    listener = DiagnosticsListener()
+    a = runtime.DdsNode(SupervisorLogic({'robots': ['robot_1']}),
+                        participant.open_participant(loopback=True))
+    b = runtime.DdsNode(listener, participant.open_participant(loopback=True))
+    spin_both(a, b, 2.6)
+    assert 1 <= len(listener.heard) <= 3
+    [status] = listener.heard[-1][1].statuses
+    assert status.name == '/supervisor: algorithm 1' and status.level == 1
+    assert 'no status yet from 1 of 1 robots' in status.message
+    assert ('robots_heard', '0/1') in status.values
+    a.close()
+    b.close()
