@@ -33,6 +33,7 @@ from wpfcbf_ros.nodes.messages import (Admission, Clock, ControllerStatus, Fleet
 MESSAGES = [
     ('/robot_1/odom', Odometry(12.345678901, 0.78, -0.56, -1.54, 0.12, -0.4)),
     ('/robot_2/cmd_vel', Velocity(3.0, 0.15, -1.2)),
+    ('/robot_2/cmd_vel_nominal', Velocity(3.0, 0.1, 0.4)),
     ('/robot_1/fcbf_status', ControllerStatus(1.0, 'robot_1', 'stage1', -0.25, 3.5,
                                               'fcbf_relaxed', 0.01, 1.2e-4, 0.3, 'r', 'detour',
                                               4, ('robot_2',))),
@@ -65,7 +66,8 @@ def test_every_topic_routes_back_to_its_entry_and_its_robot():
         assert r.spec is spec
         assert r.robot == ('robot_7' if spec.per_robot else '')
     assert [spec.name('r') for spec in topics.TOPICS if spec.per_robot] == [
-        topics.odom_topic('r'), topics.cmd_vel_topic('r'), topics.status_topic('r'),
+        topics.odom_topic('r'), topics.cmd_vel_topic('r'), topics.cmd_vel_nominal_topic('r'),
+        topics.status_topic('r'),
         topics.admission_topic('r'), topics.parameter_topic('r')]
     for bad in ('/robot_1/scan', 'robot_1/odom', '//odom', '/odom', '/clock/x', ''):
         with pytest.raises(ValueError, match='not a topic of the wpfcbf_ros nodes'):

@@ -14,10 +14,11 @@
 
 """The per-robot FCBF controller: barrier, constraint rows and the QP (paper eq. 15)."""
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 import math
 import time
-from typing import Any, Dict, Iterable, Mapping, Optional, Sequence, TYPE_CHECKING, Union
+from typing import (Any, Dict, Iterable, Mapping, Optional, Sequence, Tuple, TYPE_CHECKING,
+                    Union)
 
 import numpy as np
 
@@ -73,6 +74,9 @@ class ControlResult:
         ``none``, ``stalled`` (a multi-robot stall detected), ``detour`` (being resolved;
         :mod:`~wpfcbf_ros.control.deadlock`) or ``hold`` (not yet admitted into G;
         :mod:`~wpfcbf_ros.control.holding`).
+    active : tuple of (str, int)
+        Safety filter (:meth:`FcbfController.filter`): how many rows of each family (``fcbf``,
+        ``safety``, ``wall``, ``actuator``) hold with equality at the command; empty otherwise.
 
     """
 
@@ -89,6 +93,7 @@ class ControlResult:
     solve_time: float = 0.0
     reason: str = ''
     deadlock: str = str(StallState.NONE)
+    active: Tuple[Tuple[str, int], ...] = ()
 
 
 def barrier_from_parameters(barrier: Barrier) -> WeightedPolarBarrier:
@@ -242,6 +247,63 @@ class FcbfController:
             solution = self._qp.solve(rows)
         return self._result(solution, upsilon, lie, float(phi_term), len(squared), ignored,
                             start, stall)
+
+    def filter(self, pose: Sequence[float], nominal: Sequence[float],
+               neighbours: Iterable[Sequence[float]] = (),
+               growth: Optional[Sequence[float]] = None) -> ControlResult:
+        """
+        Return the command nearest to ``nominal`` that the hard rows allow (the safety filter).
+
+        ``min (v - v_nom)^2 + (omega - omega_nom)^2``: the metric of :meth:`compute`'s QP,
+        which minimises ``v^2 + omega^2``, on the same rows (safety with ``neighbours``, grown
+        by ``growth``; walls; actuator limits) and the same ladder. The FCBF row is among them
+        only with ``filter.keep_fcbf``; without it the barrier is still evaluated for the
+        status (Upsilon 0 where it is undefined). No stall detection, detour or holding: the
+        nominal command's author owns the goal. ``result.active`` counts the rows active at
+        the command, by family. A non-finite pose or nominal gives ``stopped``.
+        """
+        start = time.perf_counter()
+        v = self._view
+        keep = v.filter.keep_fcbf
+        x, y, phi = (float(c) for c in pose)
+        reference = np.array(nominal, dtype=float).reshape(2)
+        if not (math.isfinite(x) and math.isfinite(y) and math.isfinite(phi)):
+            return self._stopped(start, f'non-finite pose {(x, y, phi)}')
+        if not np.isfinite(reference).all():
+            return self._stopped(start, f'non-finite nominal command {tuple(reference)}')
+        target = v.heading.phi_term if v.heading.mode == 'fixed' else None
+        l = v.nid.l  # noqa: E741
+        r = np.array((x + l * math.cos(phi), y + l * math.sin(phi)))
+        try:
+            state = self._barrier.point(r[0], r[1], phi, l, target)
+        except OverflowError:
+            if keep:
+                return self._stopped(start, f'pose {(x, y, phi)} too far out to evaluate the '
+                                            f'barrier')
+            state = None
+        if state is not None and state.defined:
+            upsilon, phi_term = state.value, float(state.phi_term)
+            lie = np.array((state.lie_v, state.lie_omega))
+        elif keep:
+            return self._stopped(start, 'virtual point on the polar centre, barrier undefined')
+        else:
+            upsilon, phi_term, lie = 0.0, 0.0, np.zeros(2)
+        diff, squared, ignored, grown = self._neighbour_offsets(neighbours, r, l, growth)
+        rows = self._rows(lie, upsilon, r, phi, diff, squared, grown)
+        if not keep:
+            rows = rows.lifted(RowKind.FCBF)
+        solution = self._qp.solve(rows, reference)
+        result = self._result(solution, upsilon, lie, phi_term, len(squared), ignored, start,
+                              StallState.NONE)
+        if solution.status == QpStatus.STOPPED:
+            return result
+        counts = rows.active(np.array((result.v, result.omega)))
+        return replace(result, active=tuple((kind.name.lower(), n) for kind, n in counts.items()),
+                       solve_time=time.perf_counter() - start)
+
+    def restart_progress(self) -> None:
+        """Forget the stall detector's progress so far (a controller re-enabled after a pause)."""
+        self._detector.restart(0)
 
     def _detour(self, rows: RobotRows, r: np.ndarray, phi: float, blocked: np.ndarray,
                 diff: np.ndarray, squared: np.ndarray) -> Optional[QpSolution]:

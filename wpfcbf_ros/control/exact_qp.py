@@ -24,6 +24,8 @@ sqrt(w_s) delta_s)`` it is a minimum-norm problem in four unknowns, solved by th
 enumeration of :func:`~wpfcbf_ros.control.exact_nd.min_norm_nd`. No rung needs OSQP.
 """
 
+from typing import Optional
+
 import numpy as np
 
 from wpfcbf_ros.constants import QpStatus
@@ -69,8 +71,25 @@ class ExactQp:
         self._weight = fcbf_weight
         self._safety_weight = safety_weight
 
-    def solve(self, rows: RobotRows) -> QpSolution:
-        """Solve down the ladder; see :meth:`FcbfQp.solve`."""
+    def solve(self, rows: RobotRows, reference: Optional[np.ndarray] = None) -> QpSolution:
+        """
+        Solve down the ladder; see :meth:`FcbfQp.solve`.
+
+        With ``reference`` (the safety filter's nominal command), the objective is
+        ``|u - reference|^2``: the same ladder on the rows in ``u - reference``
+        (:meth:`~wpfcbf_ros.control.rows.RobotRows.shifted`), its answer shifted back and held
+        within the actuator rows as the safety-relaxed rung's is; ``stopped`` is a zero command.
+        """
+        if reference is None:
+            return self._ladder(rows)
+        solution = self._ladder(rows.shifted(reference))
+        if solution.status == QpStatus.STOPPED:
+            return solution                    # a zero command, never the nominal
+        return _within_actuators(solution._replace(u=solution.u + reference),
+                                 rows.select(RowKind.ACTUATOR))
+
+    def _ladder(self, rows: RobotRows) -> QpSolution:
+        """Solve ``min |u|^2`` over ``rows`` down the ladder."""
         u = min_norm_2d(rows.g, rows.h)
         if u is not None:
             return QpSolution(u, QpStatus.OPTIMAL, 0.0, 0.0, 0)

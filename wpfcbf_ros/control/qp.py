@@ -112,17 +112,21 @@ class FcbfQp:
         self._solver = osqp.OSQP()
         self._lower[self._slack_f_row:] = 0.0
         self._upper[self._slack_f_row:] = 0.0
+        self._reference = np.zeros(2)
         self._solver.setup(p, np.zeros(4), a_csc, self._lower, self._upper, verbose=False,
                            eps_abs=1e-9, eps_rel=1e-9, polishing=True, max_iter=20000,
                            warm_starting=True)
 
-    def solve(self, rows: RobotRows) -> QpSolution:
+    def solve(self, rows: RobotRows, reference: Optional[np.ndarray] = None) -> QpSolution:
         """
         Solve down the ladder and return the first answer whose rows hold.
 
         ``rows`` are one robot's rows (:class:`~wpfcbf_ros.control.rows.RobotRows`); a kind
         with more rows than its capacity (the neighbours, typically) rebuilds the problem larger.
+        With ``reference`` (the safety filter's nominal command) the objective is
+        ``|u - reference|^2``: its linear term ``-2 reference . u`` is set in place.
         """
+        self._set_reference(np.zeros(2) if reference is None else reference)
         below, above, unused = self._placement(rows)
         a, lower, upper = self._a, self._lower, self._upper
         for dst, src in below:
@@ -157,6 +161,12 @@ class FcbfQp:
                 if z is not None:
                     return self._solution(z, iterations)
         return QpSolution(np.zeros(2), QpStatus.STOPPED, 0.0, 0.0, iterations)
+
+    def _set_reference(self, reference: np.ndarray) -> None:
+        """Make the objective ``|u - reference|^2`` (up to a constant), if it is not already."""
+        if not np.array_equal(reference, self._reference):
+            self._reference = np.array(reference, dtype=float)
+            self._solver.update(q=np.concatenate((-2.0 * self._reference, [0.0, 0.0])))
 
     def _placement(self, rows: RobotRows) -> Tuple[_Runs, _Runs, List[slice]]:
         """
@@ -199,8 +209,9 @@ class FcbfQp:
         """Exact optimum of the all-hard rung (slacks zero), or None if it is infeasible."""
         rows = slice(0, self._slack_f_row)
         g, h = one_sided(self._a[rows, :2], self._lower[rows], self._upper[rows])
-        u = min_norm_2d(g, h)
-        return None if u is None else self._accept(np.concatenate((u, [0.0, 0.0])))
+        w = min_norm_2d(g, h - g @ self._reference)
+        return None if w is None else \
+            self._accept(np.concatenate((w + self._reference, [0.0, 0.0])))
 
     def _accept(self, z: np.ndarray) -> Optional[np.ndarray]:
         """Return z with actuator rows repaired, or None if a row fails its tolerance."""

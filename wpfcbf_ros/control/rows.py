@@ -42,14 +42,14 @@ Adding a family is a :class:`RowKind`, a function for its rows and its place in
 import enum
 import math
 import functools
-from typing import NamedTuple, Optional, Sequence, Tuple, Union
+from typing import Dict, NamedTuple, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
 from wpfcbf_ros.constants import ACTUATOR_MARGIN, IMPLIED_MARGIN
 from wpfcbf_ros.params.views import Actuator, Arena, ControllerSafety, Fcbf
 
-__all__ = ['FAMILIES', 'PAD', 'TWO_SIDED', 'WALL_NORMALS', 'ActuatorLimits', 'Pairs', 'QpRows',
+__all__ = ['ACTIVE_TOLERANCE', 'FAMILIES', 'PAD', 'TWO_SIDED', 'WALL_NORMALS', 'ActuatorLimits', 'Pairs', 'QpRows',
            'RobotRows', 'RowBuilder', 'RowKind', 'fcbf_bound', 'implied_distance',
            'safety_rows', 'virtual_point_speed', 'wall_rows']
 
@@ -58,6 +58,9 @@ WALL_NORMALS = np.array([[1.0, 0.0], [-1.0, 0.0], [0.0, 1.0], [0.0, -1.0]])
 
 #: Right-hand side of a padding row: ``0 . u >= PAD`` always holds.
 PAD = -1.0
+
+#: A row within this of equality (per unit of its norm) at a command is active there.
+ACTIVE_TOLERANCE = 1e-9
 
 #: A number, or an array of them (one per row or robot).
 Numbers = Union[float, np.ndarray]
@@ -270,6 +273,39 @@ class RobotRows(NamedTuple):
         keep = np.r_[0:rows.start, rows.stop:len(self.h)]
         return RobotRows(self.g[keep], self.h[keep], ends)
 
+    def lifted(self, kind: RowKind) -> 'RobotRows':
+        """
+        Return the rows with those of ``kind`` lifted: each reads ``0 . u >= PAD``, always true.
+
+        The layout stays (the solvers and the ladder find every kind where it was); the safety
+        filter lifts the FCBF row when it does not keep it.
+        """
+        rows = self.span(kind)
+        g, h = self.g.copy(), self.h.copy()
+        g[rows], h[rows] = 0.0, PAD
+        return RobotRows(g, h, self.ends)
+
+    def shifted(self, reference: np.ndarray) -> 'RobotRows':
+        """
+        Return the rows in ``w = u - reference``: ``g . w >= h - g . reference``.
+
+        ``min |w|^2`` over them is the command nearest to ``reference`` (the safety filter's
+        objective) in the metric of the plain QP, which minimises ``|u|^2``; a padding or lifted
+        row (``g = 0``) stays what it was.
+        """
+        return RobotRows(self.g, self.h - self.g @ reference, self.ends)
+
+    def active(self, u: np.ndarray, tol: float = ACTIVE_TOLERANCE) -> Dict[RowKind, int]:
+        """
+        Return how many rows of each family ``u`` holds with equality (to ``tol``, by row norm).
+
+        A row is active when ``g . u - h <= tol |g|``; lifted rows (``g = 0``) never are. A
+        two-sided family counts a limit once (both its sides cannot be active).
+        """
+        norms = np.hypot(self.g[:, 0], self.g[:, 1])
+        tight = (norms > 0.0) & (self.g @ u - self.h <= tol * norms)
+        return {kind: int(tight[self.span(kind)].sum()) for kind in FAMILIES}
+
     def dense(self) -> Tuple[np.ndarray, np.ndarray, np.ndarray, Tuple[int, ...]]:
         """
         Return the rows two-sided, one per constraint: ``lower <= a u <= upper``.
@@ -324,6 +360,12 @@ class QpRows(NamedTuple):
         g = np.stack((self.g0[keep, r], self.g1[keep, r]), axis=-1)
         ends = np.searchsorted(self.kind[keep, r], _FAMILIES + 1)
         return RobotRows(g, self.h[keep, r], tuple(ends.tolist()))
+
+    def lifted(self, kind: RowKind) -> 'QpRows':
+        """Return the rows with those of ``kind`` reading ``0 . u >= PAD`` (as :class:`RobotRows`)."""
+        mine = self.kind == int(kind)
+        return QpRows(np.where(mine, 0.0, self.g0), np.where(mine, 0.0, self.g1),
+                      np.where(mine, PAD, self.h), self.kind)
 
     def only(self, kind: RowKind) -> 'QpRows':
         """Return the rows of ``kind``, which must take the same rows in every robot."""

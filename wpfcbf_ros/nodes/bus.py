@@ -17,7 +17,7 @@ In-process transport: runs node logics together on a simulated clock, determinis
 
 Publications are delivered at once, in publication order, to subscribers in registration order.
 Timers fire at ``k * period`` (first at one period, as ROS timers do), earliest first, ties in
-registration order.
+registration order. A node logic's services are called with :meth:`InProcessBus.call`.
 """
 
 from collections import defaultdict, deque
@@ -35,13 +35,28 @@ class InProcessBus:
         self._subscribers: Dict[str, List[Callable]] = defaultdict(list)
         self._timers: List[Tuple[float, int, int, float, Callable]] = []
         self._order = 0
+        self._services: Dict[str, Any] = {}
 
     def add(self, node: Any) -> None:
-        """Register a node logic's subscriptions and timers."""
+        """Register a node logic's subscriptions, timers and services."""
         for topic, handler in node.subscriptions().items():
             self.subscribe(topic, handler)
         for period, handler in node.timers():
             self.add_timer(period, handler)
+        for name, service in getattr(node, 'services', dict)().items():
+            if name in self._services:
+                raise ValueError(f'service {name} is offered twice')
+            self._services[name] = service
+
+    def call(self, name: str, request: Any) -> Any:
+        """Call service ``name`` now; deliver what the call publishes; return the response."""
+        service = self._services.get(name)
+        if service is None:
+            raise ValueError(f'no service {name} on the bus')
+        response, publications = service.handler(request, self.time)
+        for topic, msg in publications:
+            self.publish(topic, msg)
+        return response
 
     def subscribe(self, topic: str, handler: Callable) -> None:
         """Call ``handler(message, now)`` for every message on ``topic``."""

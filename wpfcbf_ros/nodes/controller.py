@@ -19,7 +19,7 @@ The rclpy executable is :mod:`wpfcbf_ros.ros.controller_node`; over DDS it is
 ``wpfcbf node controller``.
 """
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 import math
 from typing import Any, Dict, List, Mapping, Optional, Tuple
 
@@ -30,17 +30,21 @@ from wpfcbf_ros.control.rows import virtual_point_speed
 from wpfcbf_ros.errors import ParameterError
 from wpfcbf_ros.fleet.admission import virtual_points
 from wpfcbf_ros.nodes.logic import (Handler, NodeLogic, Publication, QUATERNION_TOLERANCE,
-                                    SetResult)
+                                    Service, SET_BOOL, SetResult)
 from wpfcbf_ros.nodes.messages import (Admission, ControllerStatus, Odometry, ParameterChange,
-                                       Velocity)
-from wpfcbf_ros.nodes.topics import (admission_topic, cmd_vel_topic, controller_fqn, odom_topic,
-                                     parameter_topic, status_topic)
+                                       SetBoolRequest, SetBoolResponse, Velocity)
+from wpfcbf_ros.nodes.topics import (admission_topic, cmd_vel_nominal_topic, cmd_vel_topic,
+                                     controller_fqn, odom_topic, parameter_topic, status_topic)
 from wpfcbf_ros.params.safety import check_request, check_runtime_change
 from wpfcbf_ros.params.schema import CONTROLLER
 from wpfcbf_ros.params.validate import validate_parameters
 from wpfcbf_ros.params.views import ControllerParameters
 
-__all__ = ['STALE_PERIODS', 'TRIGGER_SLACK', 'ControllerLogic', 'Pose', 'StepInputs']
+__all__ = ['DISABLED', 'STALE_PERIODS', 'TRIGGER_SLACK', 'ControllerLogic', 'Pose', 'StepInputs']
+
+#: The stop reason of a disabled controller (``~/enable`` false).
+DISABLED = 'disabled (~/enable)'
+
 
 #: Under the odometry trigger, a compute waits at least this fraction of 1 / rate_hz after the
 #: last one (odometry every dt = 0.033 s must not be halved by a 30 Hz rate); a status at
@@ -92,6 +96,14 @@ class ControllerLogic(NodeLogic):
     arrives (at most at about ``rate_hz``: a message sooner than ``TRIGGER_SLACK / rate_hz``
     after the last compute waits for the next), and the timer is only a watchdog: stale or
     missing odometry still gives a zero command within ``odom_timeout``.
+
+    With ``mode: filter`` the robot takes a nominal command on ``cmd_vel_nominal`` and publishes
+    the nearest command its certificates allow
+    (:meth:`~wpfcbf_ros.control.controller.FcbfController.filter`); no nominal yet, or one older
+    than ``filter.nominal_timeout`` by the node's clock, gives a zero command with status
+    ``stopped`` and a reason. The service ``~/enable`` (std_srvs/SetBool) disables the
+    controller (zero commands, status ``stopped``, reason :data:`DISABLED`, ``enabled`` false)
+    and enables it again, with a fresh stall-detection window.
     """
 
     kind = 'controller'
@@ -119,6 +131,12 @@ class ControllerLogic(NodeLogic):
         self.admission: Optional[Admission] = None
         #: What the last status published said that :meth:`status_due` compares, and its stamp.
         self._status_sent: Tuple[Any, float] = (None, -math.inf)
+        #: Whether the controller publishes computed commands (``~/enable``), else zero.
+        self.enabled = True
+        #: Times the controller was enabled again after being disabled.
+        self.resumes = 0
+        #: The last nominal command (``mode: filter``), stamped when it arrived; None before any.
+        self.nominal: Optional[Velocity] = None
 
     @property
     def params(self) -> Dict[str, Any]:
@@ -138,7 +156,42 @@ class ControllerLogic(NodeLogic):
         subs[parameter_topic(self.robot)] = self.parameter_callback
         if self.view.deadlock.admission == 'supervisor':
             subs[admission_topic(self.robot)] = self.admission_callback
+        if self.view.mode == 'filter':
+            subs[cmd_vel_nominal_topic(self.robot)] = self.nominal_callback
         return subs
+
+    def services(self) -> Dict[str, Service]:
+        """Return ``~/enable`` (std_srvs/SetBool)."""
+        return {f'{self.fqn}/enable': Service(SET_BOOL, SetBoolRequest, self.enable_callback)}
+
+    def enable_callback(self, request: SetBoolRequest, now: float
+                        ) -> Tuple[SetBoolResponse, List[Publication]]:
+        """
+        Enable (``data`` true) or disable the controller; a disabled one stops the robot at once.
+
+        Enabling again restarts the stall detector's window (the pause is no lack of progress);
+        the nominal command's age is judged as ever, so one older than
+        ``filter.nominal_timeout`` still gives a zero command.
+        """
+        wanted = bool(request.data)
+        if wanted == self.enabled:
+            return SetBoolResponse(True, f'already {"enabled" if wanted else "disabled"}'), []
+        self.enabled = wanted
+        if not wanted:
+            self.info('disabled: publishing zero commands until enabled again')
+            return SetBoolResponse(True, 'disabled'), self.idle(now, DISABLED)
+        self.resumes += 1
+        self.controller.restart_progress()
+        self.info('enabled again')
+        return SetBoolResponse(True, 'enabled'), []
+
+    def nominal_callback(self, msg: Velocity, now: float) -> List[Publication]:
+        """Store the nominal command, stamped with its arrival (a non-finite one is rejected)."""
+        if not (math.isfinite(msg.v) and math.isfinite(msg.omega)):
+            self.reject('non-finite nominal command')
+            return []
+        self.nominal = Velocity(now, msg.v, msg.omega)
+        return []
 
     def publications(self) -> List[str]:
         """Return the topics this node publishes on."""
@@ -316,16 +369,45 @@ class ControllerLogic(NodeLogic):
         """Return the zero command and ``stopped`` status of a robot without fresh odometry."""
         pose = self._poses.get(self.robot)
         if pose is None or now - self._own_stamp > self.view.odom_timeout:
-            return self.idle(now, 'no odometry yet' if pose is None else (
-                f'odometry stale ({now - self._own_stamp:.3f} s > odom_timeout)'))
+            reason = 'no odometry yet' if pose is None else \
+                f'odometry stale ({now - self._own_stamp:.3f} s > odom_timeout)'
+            return self.idle(now, reason if self.enabled else f'{DISABLED}; {reason}')
         return []
 
     def _compute(self, now: float) -> List[Publication]:
         step = self.begin_step(now)
         if step.stop:
             return self.idle(now, step.stop)
-        return self.publish_result(now, self.controller.compute(
-            step.pose, step.neighbours, growth=step.growth, hold=step.hold))
+        return self.publish_result(now, self.solve(step, now))
+
+    def held_back(self, now: float) -> str:
+        """
+        Return why this step gives a zero command without solving, or '' if it solves.
+
+        Disabled; or, in mode ``filter``, no nominal command yet or a stale one.
+        """
+        if not self.enabled:
+            return DISABLED
+        if self.view.mode != 'filter':
+            return ''
+        if self.nominal is None:
+            return 'no nominal command yet on cmd_vel_nominal'
+        age = now - self.nominal.stamp
+        if age > self.view.filter.nominal_timeout:
+            return f'nominal command stale ({age:.3f} s > filter.nominal_timeout)'
+        return ''
+
+    def solve(self, step: StepInputs, now: float) -> ControlResult:
+        """Return this robot's answer of one step (:meth:`begin_step`) by its own controller."""
+        reason = self.held_back(now)
+        if reason:
+            return _stopped(reason)
+        if self.view.mode == 'filter':
+            assert self.nominal is not None, 'held_back says so'
+            return self.controller.filter(step.pose, (self.nominal.v, self.nominal.omega),
+                                          step.neighbours, growth=step.growth)
+        return self.controller.compute(step.pose, step.neighbours, growth=step.growth,
+                                       hold=step.hold)
 
     def begin_step(self, now: float) -> StepInputs:
         """
@@ -374,26 +456,42 @@ class ControllerLogic(NodeLogic):
 
     def idle(self, now: float, reason: str) -> List[Publication]:
         """Publish a zero command and a ``stopped`` status that says why."""
-        return self.publish_result(now, ControlResult(
-            v=0.0, omega=0.0, status='stopped', upsilon=0.0, lie_norm=0.0, slack=0.0,
-            phi_term=0.0, reason=reason))
+        return self.publish_result(now, _stopped(reason))
 
     def waiting(self, now: float) -> List[Publication]:
         """Say, once a second, that simulated time has not started (a zero command)."""
         return self.idle(now, 'waiting for /clock (use_sim_time is true)')
 
     def publish_result(self, now: float, result: ControlResult) -> List[Publication]:
-        """Return the command and the status of one step's result, stamped ``now``."""
+        """
+        Return the command and the status of one step's result, stamped ``now``.
+
+        In mode ``filter`` the status has the nominal command the result was computed from
+        (zero when it was not: stopped), its age, the correction and the active rows.
+        """
         status = ControllerStatus(
             stamp=now, robot=self.robot, stage=self.view.stage, upsilon=result.upsilon,
             lie_norm=result.lie_norm, qp_status=result.status, slack=result.slack,
             solve_time=result.solve_time, phi_term=result.phi_term, reason=result.reason,
             deadlock=result.deadlock, rejected_inputs=sum(self.rejected.values()),
-            stale_neighbours=self.stale)
+            stale_neighbours=self.stale, mode=self.view.mode, enabled=self.enabled)
+        if self.view.mode == 'filter':
+            status = replace(status, **self._filter_figures(now, result))
         out: List[Publication] = [(self._cmd_vel_topic, Velocity(now, result.v, result.omega))]
         if self.status_due(status):
             out.append((self._status_topic, status))
         return out
+
+    def _filter_figures(self, now: float, result: ControlResult) -> Dict[str, Any]:
+        """Return the safety filter's fields of the status of ``result`` (mode ``filter``)."""
+        age = math.inf if self.nominal is None else now - self.nominal.stamp
+        used = result.status != 'stopped' and self.nominal is not None
+        v_nom = self.nominal.v if used and self.nominal is not None else 0.0
+        w_nom = self.nominal.omega if used and self.nominal is not None else 0.0
+        dv, dw = result.v - v_nom, result.omega - w_nom
+        return {'nominal_v': v_nom, 'nominal_omega': w_nom, 'nominal_age': age,
+                'correction_v': dv, 'correction_omega': dw, 'correction': math.hypot(dv, dw),
+                'active_rows': result.active}
 
     def status_due(self, status: ControllerStatus) -> bool:
         """
@@ -408,10 +506,16 @@ class ControllerLogic(NodeLogic):
         rate = self.params['status.rate_hz']
         state = (status.qp_status, status.stage, status.deadlock, status.reason,
                  status.stale_neighbours, status.rejected_inputs, status.upsilon >= 0.0,
-                 status.lie_norm < self.params['deadlock.delta'])
+                 status.lie_norm < self.params['deadlock.delta'], status.enabled)
         last_state, last_stamp = self._status_sent
         if rate > 0.0 and state == last_state and \
                 last_stamp <= status.stamp < last_stamp + TRIGGER_SLACK / rate:
             return False
         self._status_sent = (state, status.stamp)
         return True
+
+
+def _stopped(reason: str) -> ControlResult:
+    """Return a zero command with status ``stopped`` and ``reason``."""
+    return ControlResult(v=0.0, omega=0.0, status='stopped', upsilon=0.0, lie_norm=0.0,
+                         slack=0.0, phi_term=0.0, reason=reason)

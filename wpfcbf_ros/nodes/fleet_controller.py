@@ -56,9 +56,10 @@ import numpy as np
 from wpfcbf_ros.control.controller import ControlResult
 from wpfcbf_ros.fleet.batch import FleetController, FleetResult
 from wpfcbf_ros.nodes.controller import ControllerLogic, Pose, StepInputs, TRIGGER_SLACK
-from wpfcbf_ros.nodes.logic import Handler, NodeLogic, Publication
+from wpfcbf_ros.nodes.logic import Handler, NodeLogic, Publication, Service
 from wpfcbf_ros.nodes.messages import Odometry, ParameterChange
-from wpfcbf_ros.nodes.topics import admission_topic, CMD_VEL, odom_topic, parameter_topic, route
+from wpfcbf_ros.nodes.topics import (admission_topic, CMD_VEL, cmd_vel_nominal_topic,
+                                     odom_topic, parameter_topic, route)
 
 __all__ = ['AWAIT_PERIODS', 'PER_ROBOT', 'FleetControllerLogic']
 
@@ -147,7 +148,14 @@ class FleetControllerLogic(NodeLogic):
                                     parameter_topic(robot): self.parameter_handler(robot)}
         if member.view.deadlock.admission == 'supervisor':
             subs[admission_topic(robot)] = member.admission_callback
+        if member.view.mode == 'filter':
+            subs[cmd_vel_nominal_topic(robot)] = member.nominal_callback
         return subs
+
+    def services(self) -> Dict[str, Service]:
+        """Return every member's services (each robot's ``~/enable``)."""
+        return {name: service for member in self.members.values()
+                for name, service in member.services().items()}
 
     def shared_subscriptions(self) -> Dict[str, Handler]:
         """Return the odometry of the neighbours that are not members (no node of their own)."""
@@ -251,7 +259,7 @@ class FleetControllerLogic(NodeLogic):
         poses = self._poses()
         groups: Dict[_Key, List[str]] = {}
         for robot, step in steps.items():
-            if self._batchable(robot, step, poses):
+            if self._batchable(robot, step, poses, now):
                 groups.setdefault(self._keys[robot], []).append(robot)
         results: Dict[str, ControlResult] = {}
         for key, robots in groups.items():
@@ -261,8 +269,7 @@ class FleetControllerLogic(NodeLogic):
             result = results.get(robot)
             if result is None:
                 self.alone += 1
-                result = member.controller.compute(step.pose, step.neighbours,
-                                                   growth=step.growth, hold=step.hold)
+                result = member.solve(step, now)
             out.extend(member.publish_result(now, result))
         return _commands_first(out)
 
@@ -276,9 +283,12 @@ class FleetControllerLogic(NodeLogic):
                 poses[robot] = pose
         return poses
 
-    def _batchable(self, robot: str, step: StepInputs, poses: Dict[str, Pose]) -> bool:
+    def _batchable(self, robot: str, step: StepInputs, poses: Dict[str, Pose],
+                   now: float) -> bool:
         """Return whether the batch computes exactly what ``robot``'s own controller would."""
-        if not self._exact[robot] or len(step.names) != len(poses) - 1 or any(step.growth):
+        member = self.members[robot]
+        if not self._exact[robot] or len(step.names) != len(poses) - 1 or any(step.growth) \
+                or member.held_back(now) or member.view.mode == 'filter':
             return False
         return all(poses.get(name) == pose
                    for name, pose in zip(step.names, step.neighbours, strict=True))

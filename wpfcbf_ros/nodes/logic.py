@@ -22,6 +22,12 @@ Every handler takes ``(message, now)`` or ``(now)`` and returns the publications
 ``(topic, message)`` pairs. A transport (the in-process bus, the rclpy shell, Cyclone DDS) only
 routes them, with the message types, QoS and codecs of the topic table
 (:mod:`~wpfcbf_ros.nodes.topics`). Time is the node's clock in seconds.
+
+A node logic may also declare ``services()`` (service name -> :class:`Service`): a handler
+``(request, now)`` returns the response and the publications the call makes. The request and
+the response are dataclasses with the fields of the ROS service's (``SetBoolRequest(data)``,
+``SetBoolResponse(success, message)``), so a transport copies them field by field. The rclpy
+shell and the in-process bus serve them; the Cyclone DDS transport does not.
 """
 
 import abc
@@ -29,13 +35,26 @@ from collections import Counter
 from dataclasses import dataclass
 from typing import Any, Callable, Dict, List, Mapping, Tuple
 
-__all__ = ['QUATERNION_TOLERANCE', 'Handler', 'NodeLogic', 'Publication', 'SetResult',
-           'undecodable']
+__all__ = ['QUATERNION_TOLERANCE', 'SET_BOOL', 'Handler', 'NodeLogic', 'Publication', 'Service',
+           'ServiceHandler', 'SetResult', 'undecodable']
 
 Publication = Tuple[str, Any]
 Handler = Callable[..., List[Publication]]
+#: A service handler: ``(request, now)`` -> ``(response, publications)``.
+ServiceHandler = Callable[[Any, float], Tuple[Any, List[Publication]]]
 #: A quaternion whose squared length is farther than this from 1 is not a rotation.
 QUATERNION_TOLERANCE = 1e-2
+#: The ROS 2 type of an on/off switch.
+SET_BOOL = 'std_srvs/srv/SetBool'
+
+
+@dataclass(frozen=True)
+class Service:
+    """A service of a node logic: its ROS 2 type, its request's dataclass, its handler."""
+
+    ros_type: str
+    request: type
+    handler: ServiceHandler
 
 
 def _ignore(text: str) -> None:
@@ -89,6 +108,10 @@ class NodeLogic(abc.ABC):
     @abc.abstractmethod
     def timers(self) -> List[Tuple[float, Handler]]:
         """Return the node's timers: (period in s, handler ``(now)``)."""
+
+    def services(self) -> Dict[str, 'Service']:
+        """Return the services this node offers, by name (none, unless it says so)."""
+        return {}
 
     def start(self) -> List[Publication]:
         """Return what the node publishes once it is wired (nothing, unless it says so)."""

@@ -34,6 +34,8 @@ __all__ = [
     'Odometry',
     'ParameterChange',
     'PoseReset',
+    'SetBoolRequest',
+    'SetBoolResponse',
     'Velocity',
 ]
 
@@ -88,6 +90,22 @@ class ControllerStatus:
     rejected_inputs: int = 0
     #: Neighbours whose pose was a control period older than the own pose (grown discs).
     stale_neighbours: Tuple[str, ...] = ()
+    #: ``fcbf`` or ``filter`` (the safety filter of a nominal command).
+    mode: str = 'fcbf'
+    #: False while the controller is disabled (``~/enable``): the command is then zero.
+    enabled: bool = True
+    #: Safety filter: the nominal command the command was computed from (0 when none was).
+    nominal_v: float = 0.0
+    nominal_omega: float = 0.0
+    #: Safety filter: the age of the last nominal command (s; inf before any).
+    nominal_age: float = 0.0
+    #: Safety filter: how far the command was moved from the nominal, ``u - u_nom``, and the
+    #: length of that in the QP's metric, ``sqrt(dv^2 + domega^2)``.
+    correction_v: float = 0.0
+    correction_omega: float = 0.0
+    correction: float = 0.0
+    #: Safety filter: rows active at the command, by family: ``(('safety', 1), ...)``.
+    active_rows: Tuple[Tuple[str, int], ...] = ()
 
 
 @dataclass(frozen=True)
@@ -113,6 +131,21 @@ class FleetStatus:
     stalled: Tuple[str, ...] = ()
     #: (robot, neighbour) pairs: the neighbours each robot's last status reported stale.
     stale_neighbours: Tuple[Tuple[str, str], ...] = ()
+
+
+@dataclass(frozen=True)
+class SetBoolRequest:
+    """A std_srvs/SetBool request: switch something on (``data`` true) or off."""
+
+    data: bool
+
+
+@dataclass(frozen=True)
+class SetBoolResponse:
+    """A std_srvs/SetBool response: whether the switch was made, and what it did."""
+
+    success: bool
+    message: str = ''
 
 
 @dataclass(frozen=True)

@@ -62,13 +62,28 @@ class Diagnostic:
 _FLOATS = ('upsilon', 'lie_norm', 'slack', 'solve_time', 'phi_term')
 
 
+#: The safety filter's figures, written in mode ``filter`` only.
+_FILTER_FLOATS = ('nominal_v', 'nominal_omega', 'nominal_age', 'correction_v',
+                  'correction_omega', 'correction')
+
+
 def status_to_pairs(status: ControllerStatus) -> Pairs:
-    """Return a controller status as (key, value) strings."""
-    return [('robot', status.robot), ('stage', status.stage), ('qp_status', status.qp_status),
-            *((k, repr(float(getattr(status, k)))) for k in _FLOATS),
-            ('reason', status.reason), ('deadlock', status.deadlock),
-            ('rejected_inputs', str(status.rejected_inputs)),
-            ('stale_neighbours', ' '.join(status.stale_neighbours))]
+    """
+    Return a controller status as (key, value) strings.
+
+    In mode ``filter`` also the nominal command, its age, the correction and the active rows
+    (``active_rows``: ``family:count`` words).
+    """
+    pairs = [('robot', status.robot), ('stage', status.stage), ('qp_status', status.qp_status),
+             *((k, repr(float(getattr(status, k)))) for k in _FLOATS),
+             ('reason', status.reason), ('deadlock', status.deadlock),
+             ('rejected_inputs', str(status.rejected_inputs)),
+             ('stale_neighbours', ' '.join(status.stale_neighbours)),
+             ('mode', status.mode), ('enabled', str(status.enabled).lower())]
+    if status.mode == 'filter':
+        pairs += [*((k, repr(float(getattr(status, k)))) for k in _FILTER_FLOATS),
+                  ('active_rows', ' '.join(f'{kind}:{n}' for kind, n in status.active_rows))]
+    return pairs
 
 
 def status_from_pairs(pairs: Sequence[Tuple[str, str]], stamp: float) -> ControllerStatus:
@@ -79,18 +94,28 @@ def status_from_pairs(pairs: Sequence[Tuple[str, str]], stamp: float) -> Control
     ------
     ValueError
         A key is missing or a number does not parse; the message names it. A status without
-        ``rejected_inputs`` (an older controller) reads as 0.
+        ``rejected_inputs`` (an older controller) reads as 0, one without ``mode`` as
+        ``fcbf``, enabled, and one without the filter's figures as zeros.
 
     """
     values: Dict[str, str] = dict(pairs)
     try:
         numbers = {k: float(values[k]) for k in _FLOATS}
+        figures = {k: float(values.get(k, '0.0')) for k in _FILTER_FLOATS}
+        active = tuple((kind, int(n)) for kind, _, n in
+                       (word.partition(':') for word in values.get('active_rows', '').split()))
+        enabled = values.get('enabled', 'true')
+        if enabled not in ('true', 'false'):
+            raise ValueError(f'controller status: expected enabled true or false, got '
+                             f'{enabled!r}')
         return ControllerStatus(stamp, values['robot'], values['stage'], numbers['upsilon'],
                                 numbers['lie_norm'], values['qp_status'], numbers['slack'],
                                 numbers['solve_time'], numbers['phi_term'],
                                 values.get('reason', ''), values.get('deadlock', 'none'),
                                 int(values.get('rejected_inputs', '0')),
-                                tuple(values.get('stale_neighbours', '').split()))
+                                tuple(values.get('stale_neighbours', '').split()),
+                                values.get('mode', 'fcbf'), enabled == 'true',
+                                active_rows=active, **figures)
     except KeyError as exc:
         raise ValueError(f'controller status without key {exc.args[0]!r}') from exc
 

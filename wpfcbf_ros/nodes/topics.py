@@ -62,6 +62,7 @@ __all__ = [
     'CLOCK_QOS',
     'CLOCK_TOPIC',
     'CMD_VEL',
+    'CMD_VEL_NOMINAL',
     'EVENTS_TOPIC',
     'FLEET_EVENTS',
     'FLEET_STATUS',
@@ -80,6 +81,7 @@ __all__ = [
     'Route',
     'TopicSpec',
     'admission_topic',
+    'cmd_vel_nominal_topic',
     'cmd_vel_topic',
     'controller_fqn',
     'odom_topic',
@@ -333,6 +335,11 @@ ODOM = TopicSpec('/{robot}/odom', ODOMETRY_TYPE, Odometry, SENSOR_DATA, _odometr
 CMD_VEL = TopicSpec('/{robot}/cmd_vel', 'geometry_msgs/msg/Twist', Velocity, PUBLISHED, _twist,
                     read_velocity, own_name='cmd_vel',
                     stamped_type='geometry_msgs/msg/TwistStamped', encode_cdr=_twist_cdr)
+#: A robot's nominal command (``mode: filter``): the user's planner or teleop -> its controller,
+#: which publishes on cmd_vel the nearest command its certificates allow. Typed as cmd_vel.
+CMD_VEL_NOMINAL = TopicSpec('/{robot}/cmd_vel_nominal', 'geometry_msgs/msg/Twist', Velocity,
+                            PUBLISHED, _twist, read_velocity, own_name='cmd_vel_nominal',
+                            stamped_type='geometry_msgs/msg/TwistStamped')
 #: A controller's status: controller -> supervisor.
 STATUS = TopicSpec('/{robot}/fcbf_status', DIAGNOSTIC_TYPE, ControllerStatus, PUBLISHED,
                    _diagnostic(status_diagnostic), _pairs(status_from_pairs),
@@ -367,7 +374,7 @@ SET_POSE = TopicSpec('/unicycle_sim/set_pose', ODOMETRY_TYPE, PoseReset, PUBLISH
                      _read_pose_reset)
 
 #: Every topic of the nodes.
-TOPICS = (ODOM, CMD_VEL, STATUS, ADMISSION, PARAMETER_REQUESTS, CLOCK, FLEET_EVENTS,
+TOPICS = (ODOM, CMD_VEL, CMD_VEL_NOMINAL, STATUS, ADMISSION, PARAMETER_REQUESTS, CLOCK, FLEET_EVENTS,
           FLEET_STATUS, MARKERS, SET_POSE)
 
 _FLEET: Dict[str, TopicSpec] = {spec.pattern: spec for spec in TOPICS if not spec.per_robot}
@@ -420,6 +427,11 @@ def admission_topic(robot: str) -> str:
 def cmd_vel_topic(robot: str) -> str:
     """Return the velocity command topic of ``robot``."""
     return CMD_VEL.name(robot)
+
+
+def cmd_vel_nominal_topic(robot: str) -> str:
+    """Return the nominal command topic of ``robot`` (the safety filter's input)."""
+    return CMD_VEL_NOMINAL.name(robot)
 
 
 def status_topic(robot: str) -> str:

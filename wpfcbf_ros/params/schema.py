@@ -146,6 +146,22 @@ EXECUTOR = ParamSpec('executor', 'string', 'events',
                      'single_threaded; other transports ignore it',
                      choices=('events', 'single_threaded'), read_only=True)
 
+#: The safety-filter mode: the certificates on a nominal command instead of the FCBF's goal.
+FILTER = _table(
+    ParamSpec('mode', 'string', 'fcbf',
+              'fcbf (drive into G by the FCBF) or filter (publish the command nearest to the '
+              'nominal one on cmd_vel_nominal that the safety, wall and actuator rows allow)',
+              choices=('fcbf', 'filter'), read_only=True),
+    ParamSpec('filter.keep_fcbf', 'bool', False,
+              'in mode filter, keep the FCBF row among the rows (the nominal command may then '
+              'not lead away from G faster than the FCBF allows)'),
+    ParamSpec('filter.nominal_timeout', 'double', 0.5,
+              'in mode filter, a nominal command older than this (by the node\'s clock) gives a '
+              'zero command (s); 0.5 s, as odom_timeout and the simulator\'s cmd_timeout: a '
+              'nominal source that stops stops the robot as soon as a base would',
+              minimum=0.0, exclusive_minimum=True),
+)
+
 CONTROLLER = _table(
     ParamSpec('robot_name', 'string', '', 'this robot (empty: the node namespace)',
               read_only=True),
@@ -224,6 +240,7 @@ CONTROLLER = _table(
     ParamSpec('neighbour_timeout_action', 'string', 'stop',
               'past neighbour_timeout: stop the robot, or keep avoiding the growing disc',
               choices=('stop', 'keep')),
+    *FILTER.values(),
     ParamSpec('cmd_vel_stamped', 'bool', False, 'publish geometry_msgs/TwistStamped',
               read_only=True),
     ParamSpec('allow_unsafe_changes', 'bool', False,

@@ -36,6 +36,7 @@ __all__ = [
     'ControllerParameters',
     'ControllerSafety',
     'Fcbf',
+    'Filter',
     'FleetControllerParameters',
     'Heading',
     'Nid',
@@ -315,6 +316,27 @@ class Qp:
 
 
 @dataclass(frozen=True)
+class Filter:
+    """The ``filter.*`` parameters."""
+
+    #: in mode filter, keep the FCBF row among the rows (the nominal command may then not lead away
+    #: from G faster than the FCBF allows)
+    keep_fcbf: bool
+    #: in mode filter, a nominal command older than this (by the node's clock) gives a zero command
+    #: (s); 0.5 s, as odom_timeout and the simulator's cmd_timeout: a nominal source that stops
+    #: stops the robot as soon as a base would
+    nominal_timeout: float
+
+    @classmethod
+    def from_values(cls, values: Mapping[str, Any]) -> 'Filter':
+        """Return the view of validated values (every parameter present)."""
+        return cls(
+            keep_fcbf=bool(values['filter.keep_fcbf']),
+            nominal_timeout=float(values['filter.nominal_timeout']),
+        )
+
+
+@dataclass(frozen=True)
 class Collision:
     """The ``collision.*`` parameters."""
 
@@ -414,6 +436,9 @@ class ControllerParameters:
     neighbour_timeout: float
     #: past neighbour_timeout: stop the robot, or keep avoiding the growing disc
     neighbour_timeout_action: str
+    #: fcbf (drive into G by the FCBF) or filter (publish the command nearest to the nominal one on
+    #: cmd_vel_nominal that the safety, wall and actuator rows allow)
+    mode: str
     #: publish geometry_msgs/TwistStamped
     cmd_vel_stamped: bool
     #: let runtime changes weaken safety.*, arena.*, actuator.*, nid.l and odom_timeout (false:
@@ -448,6 +473,8 @@ class ControllerParameters:
     admission: ControllerAdmission
     #: The ``qp.*`` parameters.
     qp: Qp
+    #: The ``filter.*`` parameters.
+    filter: Filter
 
     @classmethod
     def from_values(cls, values: Mapping[str, Any]) -> 'ControllerParameters':
@@ -460,6 +487,7 @@ class ControllerParameters:
             odom_timeout=float(values['odom_timeout']),
             neighbour_timeout=float(values['neighbour_timeout']),
             neighbour_timeout_action=str(values['neighbour_timeout_action']),
+            mode=str(values['mode']),
             cmd_vel_stamped=bool(values['cmd_vel_stamped']),
             allow_unsafe_changes=bool(values['allow_unsafe_changes']),
             use_sim_time=bool(values['use_sim_time']),
@@ -476,6 +504,7 @@ class ControllerParameters:
             deadlock=ControllerDeadlock.from_values(values),
             admission=ControllerAdmission.from_values(values),
             qp=Qp.from_values(values),
+            filter=Filter.from_values(values),
         )
 
 

@@ -22,6 +22,7 @@ and route what its handlers return. :func:`run` runs such a node until a signal 
 """
 
 from collections import Counter
+import dataclasses
 import sys
 from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence
 
@@ -34,7 +35,8 @@ from rclpy.signals import SignalHandlerOptions
 from rclpy.timer import Timer
 
 from wpfcbf_ros.errors import ParameterError
-from wpfcbf_ros.nodes.logic import Handler, NodeLogic, Publication, SetResult, undecodable
+from wpfcbf_ros.nodes.logic import (Handler, NodeLogic, Publication, Service, SetResult,
+                                    undecodable)
 from wpfcbf_ros.nodes.topics import PUBLISHED, Route, route
 from wpfcbf_ros.params.ros_arguments import check_ros_arguments
 from wpfcbf_ros.params.schema import ParamSpec
@@ -123,8 +125,9 @@ class LogicNode(Node):
     The constructor declares the parameters of ``schema``, builds the logic from their values
     (:func:`build_logic`), sets its loggers (``log``: warnings, ``info``: information) and routes
     parameter changes through the logic's ``set_parameters``. :meth:`wire` then creates a
-    publisher per topic of ``publications()``, a subscription per topic of ``subscriptions()``
-    and a timer per entry of ``timers()``, in that order, and publishes what ``start()`` returns.
+    publisher per topic of ``publications()``, a subscription per topic of ``subscriptions()``,
+    a service per entry of ``services()`` and a timer per entry of ``timers()``, in that order,
+    and publishes what ``start()`` returns.
 
     A robot's own topics are named relative to its node (``odom``, ``~/parameter_requests``:
     the table's ``own_name``), so that ``__ns`` and remapping place them; the others in full. A
@@ -174,6 +177,8 @@ class LogicNode(Node):
             self._outlets[topic] = outlets.get(topic) or self.publisher(topic)
         for topic, handler in self.logic.subscriptions().items():
             self.subscribe(topic, handler, inlets.get(topic))
+        for name, service in self.logic.services().items():
+            self.serve(name, service)
         if steady:
             self._timer_clock = Clock(clock_type=ClockType.STEADY_TIME)
         self._rate_scale = rate_scale
@@ -228,6 +233,27 @@ class LogicNode(Node):
         self.endpoints[topic] = self.create_subscription(
             message_class(r.ros_type(self.stamped)), self.ros_name(r), inlet or callback,
             qos_profile(r.spec.qos), raw=raw_decode is not None)
+
+    def serve(self, name: str, service: Service) -> None:
+        """
+        Offer the logic's service ``name``; relative to this node (``~/enable``) when it is its.
+
+        The request is copied into the logic's request dataclass field by field, the response
+        back likewise, and what the call publishes is sent.
+        """
+        own = getattr(self.logic, 'fqn', None)
+        ros_name = f'~/{name[len(own) + 1:]}' if own and name.startswith(f'{own}/') else name
+        names = [f.name for f in dataclasses.fields(service.request)]
+
+        def callback(request: Any, response: Any) -> Any:
+            reply, publications = service.handler(
+                service.request(**{n: getattr(request, n) for n in names}), self.now())
+            for field in dataclasses.fields(reply):
+                setattr(response, field.name, getattr(reply, field.name))
+            self.send(publications)
+            return response
+        self.endpoints[name] = self.create_service(message_class(service.ros_type), ros_name,
+                                                   callback)
 
     def restart_timers(self) -> None:
         """(Re)create the logic's timers, from what its ``timers()`` says now."""
