@@ -195,7 +195,7 @@ def test_no_nominal_or_a_stale_one_gives_a_zero_command():
 
 
 def test_enable_off_gives_zero_and_on_resumes():
-    bus, sim, logics = _fleet_bus({'a': (-0.5, 0.0, 0.0)}, lambda robot, now: (0.1, 0.0))
+    bus, sim, _ = _fleet_bus({'a': (-0.5, 0.0, 0.0)}, lambda robot, now: (0.1, 0.0))
     rec = _Recorder(bus, [cmd_vel_topic('a'), status_topic('a')])
     bus.run_until(1.0)
     assert rec.messages[cmd_vel_topic('a')][-1][1].v == 0.1
@@ -268,18 +268,21 @@ def test_fleet_controller_equals_one_controller_per_robot_in_filter_mode():
 
     def run(fleet):
         bus, sim, logics = _fleet_bus(poses, nominal, extra={'control.trigger': 'timer'})
+        node = None
         if fleet:
             bus = InProcessBus()
             bus.add(sim)
-            bus.add(FleetControllerLogic(logics.values()))
+            node = FleetControllerLogic(logics.values())
+            bus.add(node)
             bus.add_timer(0.1, lambda now: [(cmd_vel_nominal_topic(n), Velocity(now, *cmd))
                                             for n in poses
                                             for cmd in [nominal(n, now)] if cmd is not None])
         rec = _Recorder(bus, [cmd_vel_topic(n) for n in poses] + [status_topic('c')])
         bus.run_until(4.0)
-        return rec, sim
-    alone, sim_alone = run(False)
-    together, sim_together = run(True)
+        return rec, sim, node
+    alone, sim_alone, _ = run(False)
+    together, sim_together, node = run(True)
+    assert node.batches > 100 and node.alone >= 10       # c alone until its first nominal
     for n in poses:
         a = [(t, m.v, m.omega) for t, m in alone.messages[cmd_vel_topic(n)]]
         b = [(t, m.v, m.omega) for t, m in together.messages[cmd_vel_topic(n)]]
@@ -301,14 +304,16 @@ def test_the_fleet_controller_serves_every_robots_enable():
 
 def test_lifted_and_shifted_rows_keep_their_layout():
     c = FcbfController({})
-    a, lower, upper = c.qp_rows((0.0, 0.0, 0.0), [(0.3, 0.0, math.pi)])
-    assert a.shape[0] >= 3
     qp = ExactQp()
     rows = c._rows(np.array((0.5, 0.1)), -0.3, np.zeros(2), 0.0, np.array([[-0.3, 0.0]]),
                    np.array([0.09]))
     lifted = rows.lifted(RowKind.FCBF)
     assert lifted.ends == rows.ends and (lifted.g[0] == 0.0).all() and lifted.h[0] < 0.0
-    assert (lifted.g[1:] == rows.g[1:]).all()
-    plain = qp.solve(lifted)
-    near = qp.solve(lifted, np.zeros(2))
-    np.testing.assert_allclose(plain.u, near.u, atol=1e-15)
+    assert (lifted.g[1:] == rows.g[1:]).all() and (lifted.h[1:] == rows.h[1:]).all()
+    np.testing.assert_array_equal(qp.solve(lifted).u, qp.solve(lifted, np.zeros(2)).u)
+    reference = np.array([0.1, -0.5])
+    shifted = rows.shifted(reference)
+    assert shifted.ends == rows.ends
+    np.testing.assert_allclose(shifted.h, rows.h - rows.g @ reference)
+    u = qp.solve(rows, reference).u
+    np.testing.assert_allclose(u, qp.solve(shifted).u + reference, atol=1e-15)

@@ -49,9 +49,9 @@ import numpy as np
 from wpfcbf_ros.constants import ACTUATOR_MARGIN, IMPLIED_MARGIN
 from wpfcbf_ros.params.views import Actuator, Arena, ControllerSafety, Fcbf
 
-__all__ = ['ACTIVE_TOLERANCE', 'FAMILIES', 'PAD', 'TWO_SIDED', 'WALL_NORMALS', 'ActuatorLimits', 'Pairs', 'QpRows',
-           'RobotRows', 'RowBuilder', 'RowKind', 'fcbf_bound', 'implied_distance',
-           'safety_rows', 'virtual_point_speed', 'wall_rows']
+__all__ = ['ACTIVE_TOLERANCE', 'FAMILIES', 'PAD', 'TWO_SIDED', 'WALL_NORMALS', 'ActuatorLimits',
+           'Pairs', 'QpRows', 'RobotRows', 'RowBuilder', 'RowKind', 'fcbf_bound',
+           'implied_distance', 'safety_rows', 'virtual_point_speed', 'wall_rows']
 
 #: Outward normals of the walls x <= xmax, x >= xmin, y <= ymax, y >= ymin.
 WALL_NORMALS = np.array([[1.0, 0.0], [-1.0, 0.0], [0.0, 1.0], [0.0, -1.0]])
@@ -362,7 +362,7 @@ class QpRows(NamedTuple):
         return RobotRows(g, self.h[keep, r], tuple(ends.tolist()))
 
     def lifted(self, kind: RowKind) -> 'QpRows':
-        """Return the rows with those of ``kind`` reading ``0 . u >= PAD`` (as :class:`RobotRows`)."""
+        """Return the rows with those of ``kind`` reading ``0 . u >= PAD``, always true."""
         mine = self.kind == int(kind)
         return QpRows(np.where(mine, 0.0, self.g0), np.where(mine, 0.0, self.g1),
                       np.where(mine, PAD, self.h), self.kind)

@@ -24,6 +24,10 @@ the actuator limits imply left out), and the ladder solved by the batched enumer
 :mod:`wpfcbf_ros.control.exact2d`. The rare safety-relaxed rung is solved robot by robot, on
 all of the robot's rows, by the exact enumeration in four unknowns, without OSQP. Used for
 large fleets, benchmarks and campaigns; the ROS nodes stay decentralised.
+
+With ``mode: filter`` it computes what :meth:`~wpfcbf_ros.control.controller.FcbfController.filter`
+computes for each robot: the same rows (the FCBF row lifted unless ``filter.keep_fcbf``) in
+``w = u - u_nom``, the same ladder, no stall detection, detour or holding.
 """
 
 from dataclasses import dataclass
@@ -41,7 +45,8 @@ from wpfcbf_ros.control.exact2d import min_norm_2d_by_row, min_penalised_2d_by_r
 from wpfcbf_ros.control.exact_qp import ExactQp
 from wpfcbf_ros.control.holding import hold_commands
 from wpfcbf_ros.control.ladder import FCBF_WEIGHT
-from wpfcbf_ros.control.rows import Pairs, RowKind
+from wpfcbf_ros.control.rows import (ACTIVE_TOLERANCE, ActuatorLimits, FAMILIES, Pairs, QpRows,
+                                     RowKind)
 from wpfcbf_ros.core.entry_geometry import EntryGeometry
 from wpfcbf_ros.params.schema import CONTROLLER
 from wpfcbf_ros.params.validate import validate_parameters
@@ -68,6 +73,9 @@ class FleetResult:
     phi_term: np.ndarray
     neighbours: np.ndarray
     deadlock: np.ndarray
+    #: ``mode: filter``: rows active at each command, by family (N, 4), in
+    #: :data:`~wpfcbf_ros.control.rows.FAMILIES` order; None otherwise.
+    active: Optional[np.ndarray] = None
 
     def status_names(self) -> List[str]:
         """Return the status of every robot as a string."""
@@ -101,6 +109,11 @@ class FleetController:
         #: The holding ring (``deadlock.admission: supervisor``), else None.
         self.entry = EntryGeometry(self.barrier, v.admission.hold_distance) \
             if v.deadlock.admission == 'supervisor' else None
+
+    def restart_progress(self, robot: int) -> None:
+        """Forget ``robot``'s stall-detection progress (re-enabled after a pause)."""
+        if self._detector is not None and robot < len(self._detector.best):
+            self._detector.restart(robot)
 
     def _neighbour_pairs(self, r: np.ndarray, finite: np.ndarray):
         """
@@ -146,8 +159,8 @@ class FleetController:
 
     def compute(self, poses: np.ndarray, mu1: Optional[np.ndarray] = None,
                 mu2: Optional[np.ndarray] = None,
-                hold: Optional[Tuple[np.ndarray, np.ndarray, np.ndarray]] = None
-                ) -> FleetResult:
+                hold: Optional[Tuple[np.ndarray, np.ndarray, np.ndarray]] = None,
+                nominal: Optional[np.ndarray] = None) -> FleetResult:
         """
         Solve every robot's QP for poses (N, 3) of robot centres.
 
@@ -156,6 +169,8 @@ class FleetController:
         non-finite pose are not obstacles for the others. ``hold`` = ``(held (N,), gates (N, 2),
         senses (N,))`` (``deadlock.admission: supervisor``): the held robots follow the holding
         rule (:mod:`~wpfcbf_ros.control.holding`; deadlock state ``hold``), the others the FCBF.
+        With ``mode: filter``, ``nominal`` (N, 2) is every robot's nominal command (required;
+        ``hold`` is ignored).
         """
         v = self.view
         poses = np.asarray(poses, dtype=float)
@@ -181,6 +196,13 @@ class FleetController:
         self._pairs = pairs
         rows = self._builder.build(lie, upsilon, ra, cos_phi[ids], sin_phi[ids],
                                    _owned_by(pairs, ids, n), leave_out_implied=True)
+        if v.mode == 'filter':
+            if nominal is None:
+                raise ValueError('mode filter: every robot needs a nominal command')
+            u, status, slack, active = self._filter(rows, np.asarray(nominal, dtype=float)[ids],
+                                                    lie, upsilon, ra, cos_phi, sin_phi, ids)
+            return _fleet_result(n, ids, u, status, upsilon, lie, slack, phi_term, counts,
+                                 np.zeros(n, dtype=np.int8), active)
         b = rows.only(RowKind.FCBF).h[0]
         hard = rows.without(RowKind.FCBF)
         detector = self._detector
@@ -238,16 +260,53 @@ class FleetController:
                     lie[k], upsilon[k], ra[k], cos_phi[robot], sin_phi[robot],
                     self._robot_pairs(robot)))
                 u[k], status[k], slack[k] = sol.u, sol.status, sol.fcbf_slack
-        out_u = np.zeros((n, 2))
-        out_u[ids] = u
-        out_status = np.full(n, QpStatus.STOPPED, dtype=np.int8)
-        out_status[ids] = status
-        full = {name: np.zeros(n) for name in ('upsilon', 'lie', 'slack')}
-        full['upsilon'][ids] = upsilon
-        full['lie'][ids] = np.hypot(lie[:, 0], lie[:, 1])
-        full['slack'][ids] = slack
-        return FleetResult(out_u[:, 0], out_u[:, 1], out_status, full['upsilon'], full['lie'],
-                           full['slack'], phi_term, counts, deadlock)
+        return _fleet_result(n, ids, u, status, upsilon, lie, slack, phi_term, counts, deadlock)
+
+    def _filter(self, rows: QpRows, nominal: np.ndarray, lie: np.ndarray, upsilon: np.ndarray,
+                ra: np.ndarray, cos_phi: np.ndarray, sin_phi: np.ndarray, ids: np.ndarray):
+        """
+        Filter the nominal commands of robots ``ids``: ``u``, statuses, slacks, active rows.
+
+        In ``w = u - u_nom`` the all-hard rung by the batched enumeration; with
+        ``filter.keep_fcbf`` the FCBF-relaxed rung likewise; any robot left robot by robot
+        (:meth:`~wpfcbf_ros.control.exact_qp.ExactQp.solve` with the nominal as reference).
+        """
+        keep = self.view.filter.keep_fcbf
+        if not keep:
+            rows = rows.lifted(RowKind.FCBF)
+        k = len(ids)
+        shifted = rows.h - (rows.g0 * nominal[:, 0] + rows.g1 * nominal[:, 1])
+        w, ok = min_norm_2d_by_row(rows.g0, rows.g1, shifted)
+        status = np.where(ok, QpStatus.OPTIMAL, QpStatus.STOPPED).astype(np.int8)
+        slack = np.zeros(k)
+        rest = np.flatnonzero(~ok)
+        if keep and rest.size:
+            fcbf = rows.only(RowKind.FCBF)
+            hard = rows.without(RowKind.FCBF)
+            b = fcbf.h[0, rest] - np.einsum('nd,nd->n', lie[rest], nominal[rest])
+            hard_h = hard.h[:, rest] - (hard.g0[:, rest] * nominal[rest, 0]
+                                        + hard.g1[:, rest] * nominal[rest, 1])
+            w1, ok1 = min_penalised_2d_by_row(lie[rest], b, FCBF_WEIGHT, hard.g0[:, rest],
+                                              hard.g1[:, rest], hard_h)
+            hit = rest[ok1]
+            w[hit], ok[hit], status[hit] = w1[ok1], True, QpStatus.FCBF_RELAXED
+            slack[hit] = np.maximum(0.0, b[ok1] - np.einsum('nd,nd->n', lie[hit], w[hit]))
+        u = np.where(ok[:, None], w + nominal, 0.0)
+        u[ok] = _within_actuators(u[ok], self._builder.actuators)
+        for i in np.flatnonzero(~ok):
+            robot = int(ids[i])
+            robot_rows = self._builder.build_robot(lie[i], upsilon[i], ra[i], cos_phi[robot],
+                                                   sin_phi[robot], self._robot_pairs(robot))
+            sol = self._fallback.solve(robot_rows if keep else robot_rows.lifted(RowKind.FCBF),
+                                       nominal[i])
+            u[i], status[i], slack[i] = sol.u, sol.status, sol.fcbf_slack
+        norms = np.hypot(rows.g0, rows.g1)
+        tight = (norms > 0.0) & (rows.g0 * u[:, 0] + rows.g1 * u[:, 1] - rows.h
+                                 <= ACTIVE_TOLERANCE * norms)
+        active = np.stack([(tight & (rows.kind == int(kind))).sum(axis=0) for kind in FAMILIES],
+                          axis=-1)
+        active[status == QpStatus.STOPPED] = 0
+        return u, status, slack, active
 
     def _choose_senses(self, detector: StallDetector, robots: np.ndarray,
                        grad: np.ndarray) -> None:
@@ -262,6 +321,38 @@ class FleetController:
         detector.sense[starting] = choose_senses(
             grad[started], detector.sense[starting], self.view.deadlock.outward,
             np.searchsorted(starting, src[near]), diff / np.sqrt(squared[near])[:, None])
+
+
+def _within_actuators(u: np.ndarray, actuators: ActuatorLimits) -> np.ndarray:
+    """
+    Return commands ``u`` (k, 2), those a hair outside the actuator rows scaled onto them.
+
+    What :class:`~wpfcbf_ros.control.exact_qp.ExactQp` does to one robot's answer.
+    """
+    over = np.max((u @ actuators.g.T) / actuators.h, axis=1, initial=0.0)
+    scale = np.where(over > 1.0, over * (1.0 + 1e-12), 1.0)
+    return u / scale[:, None]
+
+
+def _fleet_result(n: int, ids: np.ndarray, u: np.ndarray, status: np.ndarray,
+                  upsilon: np.ndarray, lie: np.ndarray, slack: np.ndarray, phi_term: np.ndarray,
+                  counts: np.ndarray, deadlock: np.ndarray,
+                  active: Optional[np.ndarray] = None) -> FleetResult:
+    """Return the answers of robots ``ids`` of n as a :class:`FleetResult` (the others stopped)."""
+    out_u = np.zeros((n, 2))
+    out_u[ids] = u
+    out_status = np.full(n, QpStatus.STOPPED, dtype=np.int8)
+    out_status[ids] = status
+    full = {name: np.zeros(n) for name in ('upsilon', 'lie', 'slack')}
+    full['upsilon'][ids] = upsilon
+    full['lie'][ids] = np.hypot(lie[:, 0], lie[:, 1])
+    full['slack'][ids] = slack
+    out_active = None
+    if active is not None:
+        out_active = np.zeros((n, len(FAMILIES)), dtype=int)
+        out_active[ids] = active
+    return FleetResult(out_u[:, 0], out_u[:, 1], out_status, full['upsilon'], full['lie'],
+                       full['slack'], phi_term, counts, deadlock, out_active)
 
 
 def _owned_by(pairs: Pairs, ids: np.ndarray, n: int) -> Pairs:

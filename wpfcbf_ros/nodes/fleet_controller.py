@@ -54,6 +54,7 @@ from typing import Any, Dict, Iterable, List, Mapping, Optional, Tuple
 import numpy as np
 
 from wpfcbf_ros.control.controller import ControlResult
+from wpfcbf_ros.control.rows import FAMILIES
 from wpfcbf_ros.fleet.batch import FleetController, FleetResult
 from wpfcbf_ros.nodes.controller import ControllerLogic, Pose, StepInputs, TRIGGER_SLACK
 from wpfcbf_ros.nodes.logic import Handler, NodeLogic, Publication, Service
@@ -115,6 +116,8 @@ class FleetControllerLogic(NodeLogic):
         self._newest = -math.inf
         #: The stamp of the last odometry heard from each robot, taken or not.
         self._heard: Dict[str, float] = {}
+        #: Each member's re-enables the batches have taken note of (a fresh stall window).
+        self._resumes: Dict[str, int] = {}
         #: Batched steps so far, and steps of a robot by its own controller.
         self.batches = 0
         self.alone = 0
@@ -288,7 +291,7 @@ class FleetControllerLogic(NodeLogic):
         """Return whether the batch computes exactly what ``robot``'s own controller would."""
         member = self.members[robot]
         if not self._exact[robot] or len(step.names) != len(poses) - 1 or any(step.growth) \
-                or member.held_back(now) or member.view.mode == 'filter':
+                or member.held_back(now):
             return False
         return all(poses.get(name) == pose
                    for name, pose in zip(step.names, step.neighbours, strict=True))
@@ -307,18 +310,25 @@ class FleetControllerLogic(NodeLogic):
         held = np.zeros(n, dtype=bool)
         gates = np.zeros((n, 2))
         senses = np.ones(n)
+        nominal = np.zeros((n, 2))
         for robot, pose in poses.items():
             array[self._index[robot]] = pose
         for robot, member in self.members.items():
             i = self._index[robot]
             barrier = member.view.barrier
             mu1[i], mu2[i] = barrier.mu1, barrier.mu2
+            if member.nominal is not None:
+                nominal[i] = member.nominal.v, member.nominal.omega
+            if member.resumes != self._resumes.get(robot, 0):
+                self._resumes[robot] = member.resumes
+                for batch in self._batches.values():
+                    batch.restart_progress(i)
             own = poses.get(robot)
             target = None if own is None or fleet.entry is None else member.hold_target(own)
             if target is not None:
                 held[i], gates[i], senses[i] = True, target[:2], target[2]
         result = fleet.compute(array, mu1, mu2, (held, gates, senses)
-                               if fleet.entry is not None else None)
+                               if fleet.entry is not None else None, nominal)
         self.batches += 1
         per_robot = (time.perf_counter() - start) / len(robots)
         statuses, deadlocks = result.status_names(), result.deadlock_names()
@@ -333,11 +343,15 @@ class FleetControllerLogic(NodeLogic):
 def _result(result: FleetResult, i: int, status: str, deadlock: str,
             solve_time: float) -> ControlResult:
     """Return robot ``i``'s answer of a batched step as its own controller reports it."""
+    active = () if result.active is None else \
+        tuple((kind.name.lower(), int(count)) for kind, count in zip(FAMILIES, result.active[i],
+                                                                     strict=True))
     return ControlResult(
         v=float(result.v[i]), omega=float(result.omega[i]), status=status,
         upsilon=float(result.upsilon[i]), lie_norm=float(result.lie_norm[i]),
         slack=float(result.slack[i]), phi_term=float(result.phi_term[i]),
-        neighbours_used=int(result.neighbours[i]), solve_time=solve_time, deadlock=deadlock)
+        neighbours_used=int(result.neighbours[i]), solve_time=solve_time, deadlock=deadlock,
+        active=active)
 
 
 def _commands_first(publications: Iterable[Publication]) -> List[Publication]:

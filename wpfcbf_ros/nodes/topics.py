@@ -374,8 +374,8 @@ SET_POSE = TopicSpec('/unicycle_sim/set_pose', ODOMETRY_TYPE, PoseReset, PUBLISH
                      _read_pose_reset)
 
 #: Every topic of the nodes.
-TOPICS = (ODOM, CMD_VEL, CMD_VEL_NOMINAL, STATUS, ADMISSION, PARAMETER_REQUESTS, CLOCK, FLEET_EVENTS,
-          FLEET_STATUS, MARKERS, SET_POSE)
+TOPICS = (ODOM, CMD_VEL, CMD_VEL_NOMINAL, STATUS, ADMISSION, PARAMETER_REQUESTS, CLOCK,
+          FLEET_EVENTS, FLEET_STATUS, MARKERS, SET_POSE)
 
 _FLEET: Dict[str, TopicSpec] = {spec.pattern: spec for spec in TOPICS if not spec.per_robot}
 _PER_ROBOT: Dict[str, TopicSpec] = {spec.pattern[len(_ROBOT):]: spec for spec in TOPICS
