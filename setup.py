@@ -68,6 +68,7 @@ setup(
             'fleet_controller = wpfcbf_ros.cli.executables:fleet_controller',
             'unicycle_sim = wpfcbf_ros.cli.executables:unicycle_sim',
             'supervisor = wpfcbf_ros.cli.executables:supervisor',
+            'goal_planner = wpfcbf_ros.cli.executables:goal_planner',
         ],
     },
 )

@@ -26,15 +26,21 @@ from std_srvs.srv import SetBool  # noqa: E402
 
 from wpfcbf_ros.ros.controller_node import ControllerNode  # noqa: E402
 from wpfcbf_ros.ros.fleet_controller_node import FleetControllerNode  # noqa: E402
+from wpfcbf_ros.ros.goal_planner_node import GoalPlannerNode  # noqa: E402
 
 
 class _Robot:
-    """A helper node: odometry and a nominal command for robot_1, its cmd_vel and status heard."""
+    """
+    A helper node: robot_1's odometry, its cmd_vel and status heard.
+
+    It publishes ``nominal`` on cmd_vel_nominal too, unless that is None.
+    """
 
     def __init__(self, executor, nominal=(0.1, 0.2)):
         self.node = added(executor, rclpy.create_node('helper'))
         self.odom = self.node.create_publisher(Odometry, '/robot_1/odom', 10)
-        self.nominal = self.node.create_publisher(Twist, '/robot_1/cmd_vel_nominal', 10)
+        self.nominal = None if nominal is None else \
+            self.node.create_publisher(Twist, '/robot_1/cmd_vel_nominal', 10)
         self.commands = []
         self.statuses = []
         self.node.create_subscription(Twist, '/robot_1/cmd_vel', self.commands.append, 10)
@@ -42,14 +48,15 @@ class _Robot:
                                       self.statuses.append, 10)
         self.node.create_timer(0.03, self.publish)
         self.twist = Twist()
-        self.twist.linear.x, self.twist.angular.z = nominal
+        self.twist.linear.x, self.twist.angular.z = nominal or (0.0, 0.0)
 
     def publish(self):
         msg = Odometry()
         msg.header.stamp = self.node.get_clock().now().to_msg()
         msg.pose.pose.orientation.w = 1.0
         self.odom.publish(msg)
-        self.nominal.publish(self.twist)
+        if self.nominal is not None:
+            self.nominal.publish(self.twist)
 
     def status(self):
         return dict((kv.key, kv.value) for kv in self.statuses[-1].values) \
@@ -94,3 +101,19 @@ def test_every_robot_node_of_the_fleet_controller_has_its_enable(executor):
     assert all(c.wait_for_service(timeout_sec=5.0) for c in clients.values())
     assert _call(executor, clients['robot_2'], False).message == 'disabled'
     assert not fleet.logic.members['robot_2'].enabled and fleet.logic.members['robot_1'].enabled
+
+
+def test_the_goal_planner_feeds_the_filter_under_rclpy(executor):
+    added(executor, ControllerNode(namespace='robot_1', parameter_overrides=[
+        Parameter('mode', value='filter')]))
+    planner = added(executor, GoalPlannerNode(namespace='robot_1', parameter_overrides=[
+        Parameter('goal', value=[0.0, 0.5])]))
+    robot = _Robot(executor, nominal=None)
+    heard = []
+    robot.node.create_subscription(Twist, '/robot_1/cmd_vel_nominal', heard.append, 10)
+    assert spin_until(executor, lambda: heard and robot.commands and
+                      robot.commands[-1].angular.z > 0.0)
+    assert heard[-1].angular.z == 2.0 and heard[-1].linear.x < 1e-12   # turn to the goal first
+    assert (robot.commands[-1].linear.x, robot.commands[-1].angular.z) == \
+        (heard[-1].linear.x, heard[-1].angular.z)
+    assert planner.logic.pose == (0.0, 0.0, 0.0)

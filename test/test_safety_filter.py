@@ -26,6 +26,7 @@ from wpfcbf_ros.errors import ParameterError
 from wpfcbf_ros.nodes.bus import InProcessBus
 from wpfcbf_ros.nodes.controller import ControllerLogic, DISABLED
 from wpfcbf_ros.nodes.fleet_controller import FleetControllerLogic
+from wpfcbf_ros.nodes.goal_planner import GoalPlannerLogic
 from wpfcbf_ros.nodes.messages import (ControllerStatus, Odometry, SetBoolRequest, Velocity)
 from wpfcbf_ros.nodes.simulator import SimulatorLogic
 from wpfcbf_ros.nodes.status_codec import status_from_pairs, status_to_pairs
@@ -317,3 +318,42 @@ def test_lifted_and_shifted_rows_keep_their_layout():
     np.testing.assert_allclose(shifted.h, rows.h - rows.g @ reference)
     u = qp.solve(rows, reference).u
     np.testing.assert_allclose(u, qp.solve(shifted).u + reference, atol=1e-15)
+
+
+def test_the_goal_planner_drives_two_robots_across_each_others_path_through_the_filter():
+    # the straight paths cross at the origin, where both would arrive together
+    poses = {'a': (-0.7, 0.0, 0.0), 'b': (0.0, -0.7, math.pi / 2)}
+    goals = {'a': (0.7, 0.0), 'b': (0.0, 0.7)}
+    bus, sim, logics = _fleet_bus(poses, lambda robot, now: None)
+    planners = {n: GoalPlannerLogic({'robot_name': n, 'goal': list(goals[n])}) for n in poses}
+    for planner in planners.values():
+        bus.add(planner)
+    closest = math.inf
+    for k in range(1, 1201):                                         # 40 s
+        bus.run_until(k * sim.fleet.view.dt)
+        r = _virtual_points(sim.fleet.poses)
+        closest = min(closest, float(np.hypot(*(r[0] - r[1]))))
+    assert closest >= logics['a'].view.safety.distance - 1e-3
+    assert not sim.last_report.collisions
+    for i, n in enumerate(poses):
+        assert math.dist(sim.fleet.poses[i, :2], goals[n]) < 0.1, n
+
+
+def test_the_goal_planner_turns_then_drives_and_stops_at_its_goal():
+    planner = GoalPlannerLogic({'robot_name': 'a', 'goal': [1.0, 0.0]})
+    assert planner.timer_callback(0.1) == []                       # no odometry yet
+    planner.odom_callback(Odometry(0.1, 0.0, 0.0, math.pi / 2), 0.1)
+    ((topic, cmd),) = planner.timer_callback(0.2)
+    assert topic == cmd_vel_nominal_topic('a') and abs(cmd.v) < 1e-12 and cmd.omega == -2.0
+    planner.odom_callback(Odometry(0.2, 0.0, 0.0, 0.0), 0.2)
+    assert planner.timer_callback(0.3)[0][1].v == 0.15             # clipped
+    planner.odom_callback(Odometry(0.3, 0.99, 0.0, 0.0), 0.3)
+    cmd = planner.timer_callback(0.4)[0][1]
+    assert (cmd.v, cmd.omega) == (0.0, 0.0)
+    assert planner.set_parameters({'goal': [0.0, 0.0]}).successful
+    assert planner.timer_callback(0.5)[0][1].omega != 0.0
+    assert not planner.set_parameters({'robot_name': 'b'}).successful
+    planner.odom_callback(Odometry(0.6, math.nan, 0.0, 0.0), 0.6)
+    assert planner.rejected['non-finite odometry'] == 1
+    with pytest.raises(ParameterError, match='robot_name'):
+        GoalPlannerLogic({})

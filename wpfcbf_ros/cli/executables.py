@@ -13,7 +13,7 @@
 # limitations under the License.
 
 """
-The console scripts ``controller``, ``fleet_controller``, ``unicycle_sim`` and ``supervisor``.
+The console scripts of the ROS 2 executables (``controller``, ``goal_planner``, ...).
 
 They run the rclpy executables of :mod:`wpfcbf_ros.ros.entry`. Where ROS 2 is not installed
 (pip only, or Python other than 3.11 without ``/opt/ros/jazzy``) they stop with one line saying
@@ -23,7 +23,7 @@ what is missing and how to get it, and exit code 2, instead of a traceback.
 import sys
 from typing import NoReturn
 
-__all__ = ['controller', 'fleet_controller', 'supervisor', 'unicycle_sim']
+__all__ = ['controller', 'fleet_controller', 'goal_planner', 'supervisor', 'unicycle_sim']
 
 #: Top-level modules that only a ROS 2 install provides.
 ROS_MODULES = ('rclpy', 'rcl_interfaces', 'builtin_interfaces', 'std_msgs', 'geometry_msgs',
@@ -63,3 +63,8 @@ def unicycle_sim() -> NoReturn:
 def supervisor() -> NoReturn:
     """Run the Algorithm 1 supervisor node (``ros2 run wpfcbf_ros supervisor``)."""
     _run('supervisor')
+
+
+def goal_planner() -> NoReturn:
+    """Run the go-to-goal planner of nominal commands (``ros2 run wpfcbf_ros goal_planner``)."""
+    _run('goal_planner')

@@ -16,7 +16,8 @@
 The nodes without ROS: one logic per node, the topic table, and the in-process transport.
 
 ``logic`` is what a node logic declares, ``controller``, ``simulator`` and ``supervisor`` the
-three nodes, ``fleet_controller`` every robot's controller in one node, ``topics`` the table
+three nodes, ``fleet_controller`` every robot's controller in one node, ``goal_planner`` a
+nominal command source for the controller's safety filter, ``topics`` the table
 every transport reads (type, QoS, codec of each topic), ``bus`` the deterministic in-process
 transport.
 """
@@ -24,9 +25,10 @@ transport.
 from wpfcbf_ros.nodes.bus import InProcessBus
 from wpfcbf_ros.nodes.controller import ControllerLogic
 from wpfcbf_ros.nodes.fleet_controller import FleetControllerLogic
+from wpfcbf_ros.nodes.goal_planner import GoalPlannerLogic
 from wpfcbf_ros.nodes.logic import NodeLogic, SetResult
 from wpfcbf_ros.nodes.simulator import SimulatorLogic
 from wpfcbf_ros.nodes.supervisor import SupervisorLogic
 
-__all__ = ['ControllerLogic', 'FleetControllerLogic', 'InProcessBus', 'NodeLogic', 'SetResult',
-           'SimulatorLogic', 'SupervisorLogic']
+__all__ = ['ControllerLogic', 'FleetControllerLogic', 'GoalPlannerLogic', 'InProcessBus',
+           'NodeLogic', 'SetResult', 'SimulatorLogic', 'SupervisorLogic']

@@ -49,7 +49,8 @@ CONVERSIONS = {'bool': 'bool({})', 'integer': 'int({})', 'double': 'float({})',
 #: Class name of each node's view.
 NODE_CLASSES = {'controller': 'ControllerParameters', 'unicycle_sim': 'SimulatorParameters',
                 'supervisor': 'SupervisorParameters',
-                'fleet_controller': 'FleetControllerParameters'}
+                'fleet_controller': 'FleetControllerParameters',
+                'goal_planner': 'GoalPlannerParameters'}
 
 HEADER = '''\
 # Copyright 2026 The wpfcbf_ros authors

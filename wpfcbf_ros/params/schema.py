@@ -25,7 +25,7 @@ from typing import Any, Dict, Optional, Tuple
 
 from wpfcbf_ros.constants import STAGES
 
-__all__ = ['CONTROLLER', 'FLEET_CONTROLLER', 'NODE_SCHEMAS',
+__all__ = ['CONTROLLER', 'FLEET_CONTROLLER', 'GOAL_PLANNER', 'NODE_SCHEMAS',
            'ROS_BUILTIN', 'SIMULATOR', 'SUPERVISOR', 'ParamSpec']
 
 #: Parameters that rclpy declares on every node: a parameter file may set them for any node.
@@ -318,6 +318,33 @@ SUPERVISOR = _table(
     *BARRIER.values(),
 )
 
+#: A simple go-to-goal planner: a nominal command source for the safety filter.
+GOAL_PLANNER = _table(
+    ParamSpec('robot_name', 'string', '', 'the robot it drives (empty: the node namespace)',
+              read_only=True),
+    ParamSpec('goal', 'double_array', (0.0, 0.0), 'goal x, y of the robot centre (m)',
+              length=2),
+    ParamSpec('rate_hz', 'double', 10.0, 'rate of the nominal commands (Hz)', minimum=0.0,
+              exclusive_minimum=True),
+    ParamSpec('gain.linear', 'double', 1.0,
+              'linear speed per metre to the goal, times the cosine of the heading error (1/s)',
+              minimum=0.0, exclusive_minimum=True),
+    ParamSpec('gain.angular', 'double', 2.0, 'turn rate per radian of heading error (1/s)',
+              minimum=0.0, exclusive_minimum=True),
+    ParamSpec('max_linear_speed', 'double', 0.15, 'largest nominal linear speed (m/s)',
+              minimum=0.0, exclusive_minimum=True),
+    ParamSpec('max_angular_speed', 'double', 2.0, 'largest nominal turn rate (rad/s)',
+              minimum=0.0, exclusive_minimum=True),
+    ParamSpec('goal_tolerance', 'double', 0.03,
+              'within this distance of the goal the nominal command is zero (m)',
+              minimum=0.0, exclusive_minimum=True),
+    ParamSpec('cmd_vel_stamped', 'bool', False,
+              'publish geometry_msgs/TwistStamped (as the controller\'s cmd_vel_stamped)',
+              read_only=True),
+    USE_SIM_TIME,
+    EXECUTOR,
+)
+
 #: The fleet controller's own node; each robot's controller node in it takes CONTROLLER.
 FLEET_CONTROLLER = _table(
     ParamSpec('robots', 'string_array', (), 'robots controlled by this process, each by a node '
@@ -332,4 +359,5 @@ NODE_SCHEMAS: Dict[str, Dict[str, ParamSpec]] = {
     'fleet_controller': FLEET_CONTROLLER,
     'unicycle_sim': SIMULATOR,
     'supervisor': SUPERVISOR,
+    'goal_planner': GOAL_PLANNER,
 }

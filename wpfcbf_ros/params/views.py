@@ -38,6 +38,8 @@ __all__ = [
     'Fcbf',
     'Filter',
     'FleetControllerParameters',
+    'Gain',
+    'GoalPlannerParameters',
     'Heading',
     'Nid',
     'Qp',
@@ -418,6 +420,24 @@ class SupervisorSafety:
 
 
 @dataclass(frozen=True)
+class Gain:
+    """The ``gain.*`` parameters."""
+
+    #: linear speed per metre to the goal, times the cosine of the heading error (1/s)
+    linear: float
+    #: turn rate per radian of heading error (1/s)
+    angular: float
+
+    @classmethod
+    def from_values(cls, values: Mapping[str, Any]) -> 'Gain':
+        """Return the view of validated values (every parameter present)."""
+        return cls(
+            linear=float(values['gain.linear']),
+            angular=float(values['gain.angular']),
+        )
+
+
+@dataclass(frozen=True)
 class ControllerParameters:
     """The parameters of the ``controller`` node."""
 
@@ -638,4 +658,47 @@ class SupervisorParameters:
             safety=SupervisorSafety.from_values(values),
             barrier=Barrier.from_values(values),
             nid=Nid.from_values(values),
+        )
+
+
+@dataclass(frozen=True)
+class GoalPlannerParameters:
+    """The parameters of the ``goal_planner`` node."""
+
+    #: the robot it drives (empty: the node namespace)
+    robot_name: str
+    #: goal x, y of the robot centre (m)
+    goal: Tuple[float, ...]
+    #: rate of the nominal commands (Hz)
+    rate_hz: float
+    #: largest nominal linear speed (m/s)
+    max_linear_speed: float
+    #: largest nominal turn rate (rad/s)
+    max_angular_speed: float
+    #: within this distance of the goal the nominal command is zero (m)
+    goal_tolerance: float
+    #: publish geometry_msgs/TwistStamped (as the controller's cmd_vel_stamped)
+    cmd_vel_stamped: bool
+    #: run on simulated time from /clock (rosgraph_msgs/Clock), published by unicycle_sim
+    use_sim_time: bool
+    #: rclpy executor: events (rclpy.experimental.EventsExecutor; an rclpy older than 7.1.4 falls
+    #: back to single_threaded, with a warning) or single_threaded; other transports ignore it
+    executor: str
+    #: The ``gain.*`` parameters.
+    gain: Gain
+
+    @classmethod
+    def from_values(cls, values: Mapping[str, Any]) -> 'GoalPlannerParameters':
+        """Return the view of validated values (every parameter present)."""
+        return cls(
+            robot_name=str(values['robot_name']),
+            goal=tuple(float(x) for x in values['goal']),
+            rate_hz=float(values['rate_hz']),
+            max_linear_speed=float(values['max_linear_speed']),
+            max_angular_speed=float(values['max_angular_speed']),
+            goal_tolerance=float(values['goal_tolerance']),
+            cmd_vel_stamped=bool(values['cmd_vel_stamped']),
+            use_sim_time=bool(values['use_sim_time']),
+            executor=str(values['executor']),
+            gain=Gain.from_values(values),
         )

@@ -32,6 +32,7 @@ EXECUTABLES = {
     'fleet_controller': 'wpfcbf_ros.ros.fleet_controller_node',
     'unicycle_sim': 'wpfcbf_ros.ros.unicycle_sim_node',
     'supervisor': 'wpfcbf_ros.ros.supervisor_node',
+    'goal_planner': 'wpfcbf_ros.ros.goal_planner_node',
 }
 
 
