@@ -23,6 +23,7 @@ from wpfcbf_ros.control.controller import FcbfController
 from wpfcbf_ros.control.exact_qp import ExactQp
 from wpfcbf_ros.control.rows import RowKind
 from wpfcbf_ros.errors import ParameterError
+from wpfcbf_ros.fleet.batch import FleetController
 from wpfcbf_ros.nodes.bus import InProcessBus
 from wpfcbf_ros.nodes.controller import ControllerLogic, DISABLED
 from wpfcbf_ros.nodes.fleet_controller import FleetControllerLogic
@@ -357,3 +358,28 @@ def test_the_goal_planner_turns_then_drives_and_stops_at_its_goal():
     assert planner.rejected['non-finite odometry'] == 1
     with pytest.raises(ParameterError, match='robot_name'):
         GoalPlannerLogic({})
+
+
+@pytest.mark.parametrize('keep', [False, True])
+def test_the_batched_filter_is_each_robots_filter(keep):
+    params = {**FILTER, 'filter.keep_fcbf': keep}
+    fleet = FleetController(params)
+    rng = np.random.default_rng(11 + keep)
+    statuses = set()
+    for _ in range(40):
+        poses = np.column_stack((rng.uniform(-1.5, 1.5, 8), rng.uniform(-0.95, 0.95, 8),
+                                 rng.uniform(-math.pi, math.pi, 8)))
+        nominal = np.column_stack((rng.uniform(-0.3, 0.3, 8), rng.uniform(-4.0, 4.0, 8)))
+        batch = fleet.compute(poses, nominal=nominal)
+        for i in range(len(poses)):
+            alone = FcbfController(params).filter(poses[i], nominal[i],
+                                                  np.delete(poses, i, axis=0))
+            statuses.add(alone.status)
+            assert batch.status_names()[i] == alone.status
+            np.testing.assert_allclose((batch.v[i], batch.omega[i]), (alone.v, alone.omega),
+                                       atol=1e-9)
+            assert tuple(batch.active[i]) == tuple(n for _, n in alone.active) or \
+                alone.status == 'stopped'
+    assert 'optimal' in statuses and len(statuses) > 1
+    with pytest.raises(ValueError, match='nominal'):
+        fleet.compute(poses)

@@ -39,7 +39,9 @@ Which robots the batch computes
     those of the batch. Robots with the same step parameters share one batch, so a runtime
     change of one robot's gains moves it to a batch of its own. Any other robot is stepped
     alone by its own controller, as one controller node steps it; so is a robot the batch
-    stops, so that the status gives the controller's reason.
+    stops, so that the status gives the controller's reason, and a robot its controller holds
+    back without solving (disabled by ``~/enable``; in ``mode: filter`` without a fresh
+    nominal command). In ``mode: filter`` the batch filters each robot's nominal command.
 
 The batch's stall detector counts a step for every robot of the batch, as one controller per
 robot counts its own steps when every robot is stepped at every batch (the normal case). A robot
