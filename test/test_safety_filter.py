@@ -61,7 +61,9 @@ class _Recorder:
 
 def _fleet_bus(poses, nominal, controller=None, extra=None, period=0.1):
     """
-    A simulator, a controller per robot in mode filter, and a nominal source at 1 / period.
+    Return a bus with a simulator, a controller per robot in mode filter and a nominal source.
+
+    The source publishes at 1 / ``period``.
 
     ``nominal(robot, now)`` is each robot's nominal command (None: nothing sent).
     """

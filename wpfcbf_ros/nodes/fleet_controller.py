@@ -158,7 +158,7 @@ class FleetControllerLogic(NodeLogic):
         return subs
 
     def services(self) -> Dict[str, Service]:
-        """Return every member's services (each robot's ``~/enable``)."""
+        """Return the members' services: each robot's ``~/enable``."""
         return {name: service for member in self.members.values()
                 for name, service in member.services().items()}
 

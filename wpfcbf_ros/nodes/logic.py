@@ -109,7 +109,7 @@ class NodeLogic(abc.ABC):
     def timers(self) -> List[Tuple[float, Handler]]:
         """Return the node's timers: (period in s, handler ``(now)``)."""
 
-    def services(self) -> Dict[str, 'Service']:
+    def services(self) -> Dict[str, Service]:
         """Return the services this node offers, by name (none, unless it says so)."""
         return {}
 
