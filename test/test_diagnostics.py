@@ -65,6 +65,11 @@ def test_a_controller_is_ok_on_fresh_odometry_and_an_optimal_step():
     ({'step': ControllerStep('safety_relaxed', 'stage1', 'none', '')}, WARN,
      'QP relaxed: safety_relaxed'),
     ({'stale': ['robot_2']}, WARN, 'stale neighbours: robot_2'),
+    ({'step': ControllerStep('stopped', 'stage1', 'none', 'disabled (~/enable)'),
+      'held': 'disabled (~/enable)', 'disabled': True}, OK, 'disabled (~/enable)'),
+    ({'step': ControllerStep('stopped', 'stage1', 'none', 'no nominal command yet'),
+      'held': 'no nominal command yet on cmd_vel_nominal'}, WARN,
+     'no nominal command yet on cmd_vel_nominal'),
     ({'fresh_rejections': {'non-finite odometry from robot_2': 3, 'zero quaternion': 1}}, WARN,
      '4 inputs rejected since the last report (non-finite odometry from robot_2: 3 and 1 '
      'other reasons)'),

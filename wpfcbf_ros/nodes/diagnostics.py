@@ -149,7 +149,8 @@ def controller_record(fqn: str, robot: str, *, odometry_age: Optional[float],
                       odom_timeout: float, step: Optional[ControllerStep],
                       neighbours: Sequence[str], heard: Sequence[str],
                       stale: Sequence[str], fresh_rejections: Mapping[str, int],
-                      rejected_total: int) -> DiagnosticRecord:
+                      rejected_total: int, held: str = '',
+                      disabled: bool = False) -> DiagnosticRecord:
     """
     Return a controller's status (``<fqn>: control``, hardware id the robot).
 
@@ -157,7 +158,9 @@ def controller_record(fqn: str, robot: str, *, odometry_age: Optional[float],
     seconds since the last, None before any), or when its last step stopped the robot (no rung
     of the QP ladder was feasible, or another stop reason); WARN when that step relaxed a rung
     (``fcbf_relaxed``, ``safety_relaxed``), when a neighbour's pose is stale (``stale``), or when
-    inputs were rejected since the last report; OK otherwise.
+    inputs were rejected since the last report; OK otherwise. A robot held at a zero command on
+    purpose (``held``: why) is not an error: disabled (``~/enable``, ``disabled``) it is OK and
+    says so, waiting for a fresh nominal command (safety-filter mode) it is WARN.
     """
     found = Findings()
     if odometry_age is None:
@@ -165,7 +168,9 @@ def controller_record(fqn: str, robot: str, *, odometry_age: Optional[float],
     elif odometry_age > odom_timeout:
         found.add(ERROR, f'own odometry stale ({odometry_age:.3f} s > odom_timeout '
                          f'{odom_timeout:g} s)')
-    if step is not None and step.qp_status == 'stopped' and odometry_age is not None and \
+    if held:
+        found.add(OK if disabled else WARN, held)
+    elif step is not None and step.qp_status == 'stopped' and odometry_age is not None and \
             odometry_age <= odom_timeout:
         found.add(ERROR, f'stopped: {step.reason or "no rung of the QP ladder is feasible"}')
     elif step is not None and step.qp_status in ('fcbf_relaxed', 'safety_relaxed'):

@@ -39,7 +39,9 @@ Which robots the batch computes
     those of the batch. Robots with the same step parameters share one batch, so a runtime
     change of one robot's gains moves it to a batch of its own. Any other robot is stepped
     alone by its own controller, as one controller node steps it; so is a robot the batch
-    stops, so that the status gives the controller's reason.
+    stops, so that the status gives the controller's reason, and a robot its controller holds
+    back without solving (disabled by ``~/enable``; in ``mode: filter`` without a fresh
+    nominal command). In ``mode: filter`` the batch filters each robot's nominal command.
 
 The batch's stall detector counts a step for every robot of the batch, as one controller per
 robot counts its own steps when every robot is stepped at every batch (the normal case). A robot
@@ -54,13 +56,15 @@ from typing import Any, Dict, Iterable, List, Mapping, Optional, Tuple
 import numpy as np
 
 from wpfcbf_ros.control.controller import ControlResult
+from wpfcbf_ros.control.rows import FAMILIES
 from wpfcbf_ros.fleet.batch import FleetController, FleetResult
 from wpfcbf_ros.nodes.controller import (ControllerLogic, odometry_problem, Pose, StepInputs,
                                          TRIGGER_SLACK)
 from wpfcbf_ros.nodes.diagnostics import DiagnosticRecord
-from wpfcbf_ros.nodes.logic import Handler, NodeLogic, Publication
+from wpfcbf_ros.nodes.logic import Handler, NodeLogic, Publication, Service
 from wpfcbf_ros.nodes.messages import Odometry, ParameterChange
-from wpfcbf_ros.nodes.topics import admission_topic, CMD_VEL, odom_topic, parameter_topic, route
+from wpfcbf_ros.nodes.topics import (admission_topic, CMD_VEL, cmd_vel_nominal_topic,
+                                     odom_topic, parameter_topic, route)
 
 __all__ = ['AWAIT_PERIODS', 'PER_ROBOT', 'FleetControllerLogic']
 
@@ -116,6 +120,8 @@ class FleetControllerLogic(NodeLogic):
         self._newest = -math.inf
         #: The stamp of the last odometry heard from each robot, taken or not.
         self._heard: Dict[str, float] = {}
+        #: Each member's re-enables the batches have taken note of (a fresh stall window).
+        self._resumes: Dict[str, int] = {}
         #: Batched steps so far, and steps of a robot by its own controller.
         self.batches = 0
         self.alone = 0
@@ -149,7 +155,14 @@ class FleetControllerLogic(NodeLogic):
                                     parameter_topic(robot): self.parameter_handler(robot)}
         if member.view.deadlock.admission == 'supervisor':
             subs[admission_topic(robot)] = member.admission_callback
+        if member.view.mode == 'filter':
+            subs[cmd_vel_nominal_topic(robot)] = member.nominal_callback
         return subs
+
+    def services(self) -> Dict[str, Service]:
+        """Return the members' services: each robot's ``~/enable``."""
+        return {name: service for member in self.members.values()
+                for name, service in member.services().items()}
 
     def shared_subscriptions(self) -> Dict[str, Handler]:
         """Return the odometry of the neighbours that are not members (no node of their own)."""
@@ -255,7 +268,7 @@ class FleetControllerLogic(NodeLogic):
         poses = self._poses()
         groups: Dict[_Key, List[str]] = {}
         for robot, step in steps.items():
-            if self._batchable(robot, step, poses):
+            if self._batchable(robot, step, poses, now):
                 groups.setdefault(self._keys[robot], []).append(robot)
         results: Dict[str, ControlResult] = {}
         for key, robots in groups.items():
@@ -265,8 +278,7 @@ class FleetControllerLogic(NodeLogic):
             result = results.get(robot)
             if result is None:
                 self.alone += 1
-                result = member.controller.compute(step.pose, step.neighbours,
-                                                   growth=step.growth, hold=step.hold)
+                result = member.solve(step, now)
             out.extend(member.publish_result(now, result))
         return _commands_first(out)
 
@@ -280,9 +292,12 @@ class FleetControllerLogic(NodeLogic):
                 poses[robot] = pose
         return poses
 
-    def _batchable(self, robot: str, step: StepInputs, poses: Dict[str, Pose]) -> bool:
+    def _batchable(self, robot: str, step: StepInputs, poses: Dict[str, Pose],
+                   now: float) -> bool:
         """Return whether the batch computes exactly what ``robot``'s own controller would."""
-        if not self._exact[robot] or len(step.names) != len(poses) - 1 or any(step.growth):
+        member = self.members[robot]
+        if not self._exact[robot] or len(step.names) != len(poses) - 1 or any(step.growth) \
+                or member.held_back(now):
             return False
         return all(poses.get(name) == pose
                    for name, pose in zip(step.names, step.neighbours, strict=True))
@@ -301,18 +316,25 @@ class FleetControllerLogic(NodeLogic):
         held = np.zeros(n, dtype=bool)
         gates = np.zeros((n, 2))
         senses = np.ones(n)
+        nominal = np.zeros((n, 2))
         for robot, pose in poses.items():
             array[self._index[robot]] = pose
         for robot, member in self.members.items():
             i = self._index[robot]
             barrier = member.view.barrier
             mu1[i], mu2[i] = barrier.mu1, barrier.mu2
+            if member.nominal is not None:
+                nominal[i] = member.nominal.v, member.nominal.omega
+            if member.resumes != self._resumes.get(robot, 0):
+                self._resumes[robot] = member.resumes
+                for batch in self._batches.values():
+                    batch.restart_progress(i)
             own = poses.get(robot)
             target = None if own is None or fleet.entry is None else member.hold_target(own)
             if target is not None:
                 held[i], gates[i], senses[i] = True, target[:2], target[2]
         result = fleet.compute(array, mu1, mu2, (held, gates, senses)
-                               if fleet.entry is not None else None)
+                               if fleet.entry is not None else None, nominal)
         self.batches += 1
         per_robot = (time.perf_counter() - start) / len(robots)
         statuses, deadlocks = result.status_names(), result.deadlock_names()
@@ -332,11 +354,15 @@ class FleetControllerLogic(NodeLogic):
 def _result(result: FleetResult, i: int, status: str, deadlock: str,
             solve_time: float) -> ControlResult:
     """Return robot ``i``'s answer of a batched step as its own controller reports it."""
+    active = () if result.active is None else \
+        tuple((kind.name.lower(), int(count)) for kind, count in zip(FAMILIES, result.active[i],
+                                                                     strict=True))
     return ControlResult(
         v=float(result.v[i]), omega=float(result.omega[i]), status=status,
         upsilon=float(result.upsilon[i]), lie_norm=float(result.lie_norm[i]),
         slack=float(result.slack[i]), phi_term=float(result.phi_term[i]),
-        neighbours_used=int(result.neighbours[i]), solve_time=solve_time, deadlock=deadlock)
+        neighbours_used=int(result.neighbours[i]), solve_time=solve_time, deadlock=deadlock,
+        active=active)
 
 
 def _commands_first(publications: Iterable[Publication]) -> List[Publication]:

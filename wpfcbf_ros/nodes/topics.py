@@ -67,6 +67,7 @@ __all__ = [
     'CLOCK_QOS',
     'CLOCK_TOPIC',
     'CMD_VEL',
+    'CMD_VEL_NOMINAL',
     'DIAGNOSTICS',
     'DIAGNOSTICS_TOPIC',
     'EVENTS_TOPIC',
@@ -87,6 +88,7 @@ __all__ = [
     'Route',
     'TopicSpec',
     'admission_topic',
+    'cmd_vel_nominal_topic',
     'cmd_vel_topic',
     'controller_fqn',
     'markdown_qos_table',
@@ -385,6 +387,12 @@ CMD_VEL = TopicSpec('/{robot}/cmd_vel', 'geometry_msgs/msg/Twist', Velocity, PUB
                     read_velocity, own_name='cmd_vel',
                     stamped_type='geometry_msgs/msg/TwistStamped', encode_cdr=_twist_cdr,
                     flow='controller → simulator or robot')
+#: A robot's nominal command (``mode: filter``): the user's planner or teleop -> its controller,
+#: which publishes on cmd_vel the nearest command its certificates allow. Typed as cmd_vel.
+CMD_VEL_NOMINAL = TopicSpec('/{robot}/cmd_vel_nominal', 'geometry_msgs/msg/Twist', Velocity,
+                            PUBLISHED, _twist, read_velocity, own_name='cmd_vel_nominal',
+                            stamped_type='geometry_msgs/msg/TwistStamped',
+                            flow='your planner or teleop → controller (mode: filter)')
 #: A controller's status: controller -> supervisor.
 STATUS = TopicSpec('/{robot}/fcbf_status', DIAGNOSTIC_TYPE, ControllerStatus, PUBLISHED,
                    _diagnostic(status_diagnostic), _pairs(status_from_pairs),
@@ -428,8 +436,8 @@ DIAGNOSTICS = TopicSpec('/diagnostics', DIAGNOSTIC_ARRAY_TYPE, DiagnosticReport,
                         flow='every node → diagnostic_aggregator, rqt_robot_monitor')
 
 #: Every topic of the nodes.
-TOPICS = (ODOM, CMD_VEL, STATUS, ADMISSION, PARAMETER_REQUESTS, CLOCK, FLEET_EVENTS,
-          FLEET_STATUS, MARKERS, SET_POSE, DIAGNOSTICS)
+TOPICS = (ODOM, CMD_VEL, CMD_VEL_NOMINAL, STATUS, ADMISSION, PARAMETER_REQUESTS, CLOCK,
+          FLEET_EVENTS, FLEET_STATUS, MARKERS, SET_POSE, DIAGNOSTICS)
 
 _FLEET: Dict[str, TopicSpec] = {spec.pattern: spec for spec in TOPICS if not spec.per_robot}
 _PER_ROBOT: Dict[str, TopicSpec] = {spec.pattern[len(_ROBOT):]: spec for spec in TOPICS
@@ -482,6 +490,11 @@ def admission_topic(robot: str) -> str:
 def cmd_vel_topic(robot: str) -> str:
     """Return the velocity command topic of ``robot``."""
     return CMD_VEL.name(robot)
+
+
+def cmd_vel_nominal_topic(robot: str) -> str:
+    """Return the nominal command topic of ``robot`` (the safety filter's input)."""
+    return CMD_VEL_NOMINAL.name(robot)
 
 
 def status_topic(robot: str) -> str:

@@ -25,7 +25,7 @@ from typing import Any, Dict, Optional, Tuple
 
 from wpfcbf_ros.constants import STAGES
 
-__all__ = ['CONTROLLER', 'FLEET_CONTROLLER', 'NODE_SCHEMAS',
+__all__ = ['CONTROLLER', 'FLEET_CONTROLLER', 'GOAL_PLANNER', 'NODE_SCHEMAS',
            'ROS_BUILTIN', 'SIMULATOR', 'SUPERVISOR', 'ParamSpec']
 
 #: Parameters that rclpy declares on every node: a parameter file may set them for any node.
@@ -146,6 +146,22 @@ EXECUTOR = ParamSpec('executor', 'string', 'events',
                      'single_threaded; other transports ignore it',
                      choices=('events', 'single_threaded'), read_only=True)
 
+#: The safety-filter mode: the certificates on a nominal command instead of the FCBF's goal.
+FILTER = _table(
+    ParamSpec('mode', 'string', 'fcbf',
+              'fcbf (drive into G by the FCBF) or filter (publish the command nearest to the '
+              'nominal one on cmd_vel_nominal that the safety, wall and actuator rows allow)',
+              choices=('fcbf', 'filter'), read_only=True),
+    ParamSpec('filter.keep_fcbf', 'bool', False,
+              'in mode filter, keep the FCBF row among the rows (the nominal command may then '
+              'not lead away from G faster than the FCBF allows)'),
+    ParamSpec('filter.nominal_timeout', 'double', 0.5,
+              'in mode filter, a nominal command older than this (by the node\'s clock) gives a '
+              'zero command (s); 0.5 s, as odom_timeout and the simulator\'s cmd_timeout: a '
+              'nominal source that stops stops the robot as soon as a base would',
+              minimum=0.0, exclusive_minimum=True),
+)
+
 CONTROLLER = _table(
     ParamSpec('robot_name', 'string', '', 'this robot (empty: the node namespace)',
               read_only=True),
@@ -224,6 +240,7 @@ CONTROLLER = _table(
     ParamSpec('neighbour_timeout_action', 'string', 'stop',
               'past neighbour_timeout: stop the robot, or keep avoiding the growing disc',
               choices=('stop', 'keep')),
+    *FILTER.values(),
     ParamSpec('cmd_vel_stamped', 'bool', False, 'publish geometry_msgs/TwistStamped',
               read_only=True),
     ParamSpec('allow_unsafe_changes', 'bool', False,
@@ -301,6 +318,33 @@ SUPERVISOR = _table(
     *BARRIER.values(),
 )
 
+#: A simple go-to-goal planner: a nominal command source for the safety filter.
+GOAL_PLANNER = _table(
+    ParamSpec('robot_name', 'string', '', 'the robot it drives (empty: the node namespace)',
+              read_only=True),
+    ParamSpec('goal', 'double_array', (0.0, 0.0), 'goal x, y of the robot centre (m)',
+              length=2),
+    ParamSpec('rate_hz', 'double', 10.0, 'rate of the nominal commands (Hz)', minimum=0.0,
+              exclusive_minimum=True),
+    ParamSpec('gain.linear', 'double', 1.0,
+              'linear speed per metre to the goal, times the cosine of the heading error (1/s)',
+              minimum=0.0, exclusive_minimum=True),
+    ParamSpec('gain.angular', 'double', 2.0, 'turn rate per radian of heading error (1/s)',
+              minimum=0.0, exclusive_minimum=True),
+    ParamSpec('max_linear_speed', 'double', 0.15, 'largest nominal linear speed (m/s)',
+              minimum=0.0, exclusive_minimum=True),
+    ParamSpec('max_angular_speed', 'double', 2.0, 'largest nominal turn rate (rad/s)',
+              minimum=0.0, exclusive_minimum=True),
+    ParamSpec('goal_tolerance', 'double', 0.03,
+              'within this distance of the goal the nominal command is zero (m)',
+              minimum=0.0, exclusive_minimum=True),
+    ParamSpec('cmd_vel_stamped', 'bool', False,
+              'publish geometry_msgs/TwistStamped (as the controller\'s cmd_vel_stamped)',
+              read_only=True),
+    USE_SIM_TIME,
+    EXECUTOR,
+)
+
 #: The fleet controller's own node; each robot's controller node in it takes CONTROLLER.
 FLEET_CONTROLLER = _table(
     ParamSpec('robots', 'string_array', (), 'robots controlled by this process, each by a node '
@@ -315,4 +359,5 @@ NODE_SCHEMAS: Dict[str, Dict[str, ParamSpec]] = {
     'fleet_controller': FLEET_CONTROLLER,
     'unicycle_sim': SIMULATOR,
     'supervisor': SUPERVISOR,
+    'goal_planner': GOAL_PLANNER,
 }

@@ -32,7 +32,7 @@ from rclpy.exceptions import ParameterException
 from rclpy.parameter import Parameter
 
 from wpfcbf_ros.nodes.controller import ControllerLogic
-from wpfcbf_ros.nodes.topics import cmd_vel_topic, parameter_topic
+from wpfcbf_ros.nodes.topics import cmd_vel_nominal_topic, cmd_vel_topic, parameter_topic
 from wpfcbf_ros.params.schema import CONTROLLER
 from wpfcbf_ros.ros.shell import EndpointTypeCheck, LogicNode, run, steady_timer
 
@@ -53,12 +53,17 @@ class ControllerNode(LogicNode):
         robot = self.logic.robot
         params = self.logic.params
         self.wire(inlets={parameter_topic(robot): self.parameter_request_callback})
-        self.type_check = EndpointTypeCheck(
-            self, self.endpoints[cmd_vel_topic(robot)].topic_name,
-            'geometry_msgs/msg/TwistStamped' if self.stamped else 'geometry_msgs/msg/Twist',
-            'subscriptions',
-            'set cmd_vel_stamped the same on the controller and the robot or simulator')
-        self.check_timer = steady_timer(self, 1.0, self.type_check)
+        twist = 'geometry_msgs/msg/TwistStamped' if self.stamped else 'geometry_msgs/msg/Twist'
+        self.type_checks = [EndpointTypeCheck(
+            self, self.endpoints[cmd_vel_topic(robot)].topic_name, twist, 'subscriptions',
+            'set cmd_vel_stamped the same on the controller and the robot or simulator')]
+        nominal = cmd_vel_nominal_topic(robot)
+        if nominal in self.endpoints:
+            self.type_checks.append(EndpointTypeCheck(
+                self, self.endpoints[nominal].topic_name, twist, 'publishers',
+                'the nominal command takes the type of cmd_vel: set cmd_vel_stamped to match '
+                'the planner or teleop'))
+        self.check_timer = steady_timer(self, 1.0, self.check_types)
         self.get_logger().info(
             f'FCBF controller for {robot}: {len(params["neighbours"])} neighbours, '
             f'{params["rate_hz"]:g} Hz, stage {params["stage"]}'
