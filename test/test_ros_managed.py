@@ -25,12 +25,13 @@ from ros_support import added, require_rclpy, spin_until
 
 rclpy = require_rclpy()
 
-from diagnostic_msgs.msg import DiagnosticStatus  # noqa: E402
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus  # noqa: E402
 from geometry_msgs.msg import Twist  # noqa: E402
 from lifecycle_msgs.msg import Transition  # noqa: E402
 from lifecycle_msgs.srv import ChangeState, GetState  # noqa: E402
 from nav_msgs.msg import Odometry  # noqa: E402
 from rclpy.parameter import Parameter  # noqa: E402
+from std_srvs.srv import SetBool  # noqa: E402
 
 from wpfcbf_ros.ros.managed import (INACTIVE_REASON, ManagedControllerNode,  # noqa: E402
                                     ManagedFleetControllerNode, ManagedSupervisorNode,
@@ -292,3 +293,24 @@ def test_a_transition_that_raises_leaves_the_controller_unconfigured_and_reusabl
     assert lifecycle.change(Transition.TRANSITION_CONFIGURE)
     assert lifecycle.change(Transition.TRANSITION_ACTIVATE)
     assert drive(executor, [robot], lambda: robot.commands and moving(robot.commands[-1]))
+
+
+def test_a_managed_controller_has_enable_from_configure_and_diagnostics_while_active(executor):
+    _, helper, lifecycle = _controller(executor)
+    robot = Robot(helper, 'robot_1', 1.0)
+    arrays: list = []
+    helper.create_subscription(DiagnosticArray, '/diagnostics', arrays.append, 10)
+    enable = helper.create_client(SetBool, '/robot_1/controller/enable')
+    assert lifecycle.change(Transition.TRANSITION_CONFIGURE)
+    assert enable.wait_for_service(timeout_sec=10.0)
+    drive(executor, [robot], lambda: False, timeout=2.0)
+    assert arrays == [] and robot.commands == []                 # inactive: silent
+    assert lifecycle.change(Transition.TRANSITION_ACTIVATE)
+    assert drive(executor, [robot], lambda: arrays and robot.commands and
+                 moving(robot.commands[-1]))
+    future = enable.call_async(SetBool.Request(data=False))
+    assert spin_until(executor, future.done) and future.result().success
+    assert drive(executor, [robot], lambda: not moving(robot.commands[-1]))
+    assert lifecycle.change(Transition.TRANSITION_DEACTIVATE)
+    assert lifecycle.change(Transition.TRANSITION_CLEANUP)
+    assert spin_until(executor, lambda: not enable.service_is_ready())

@@ -13,10 +13,10 @@
 # limitations under the License.
 
 """
-The console scripts ``controller``, ``fleet_controller``, ``unicycle_sim``, ``supervisor``.
+The console scripts of the ROS 2 executables (``controller``, ``goal_planner``, ...).
 
-Each has a managed (lifecycle) twin, ``controller_managed`` and so on
-(:mod:`wpfcbf_ros.ros.managed`).
+The controller, fleet controller, simulator and supervisor each have a managed (lifecycle)
+twin, ``controller_managed`` and so on (:mod:`wpfcbf_ros.ros.managed`).
 
 They run the rclpy executables of :mod:`wpfcbf_ros.ros.entry`. Where ROS 2 is not installed
 (pip only, or Python other than 3.11 without ``/opt/ros/jazzy``) they stop with one line saying
@@ -27,7 +27,8 @@ import sys
 from typing import NoReturn
 
 __all__ = ['controller', 'controller_managed', 'fleet_controller', 'fleet_controller_managed',
-           'supervisor', 'supervisor_managed', 'unicycle_sim', 'unicycle_sim_managed']
+           'goal_planner', 'supervisor', 'supervisor_managed', 'unicycle_sim',
+           'unicycle_sim_managed']
 
 #: Top-level modules that only a ROS 2 install provides.
 ROS_MODULES = ('rclpy', 'rcl_interfaces', 'builtin_interfaces', 'std_msgs', 'geometry_msgs',
@@ -68,6 +69,11 @@ def unicycle_sim() -> NoReturn:
 def supervisor() -> NoReturn:
     """Run the Algorithm 1 supervisor node (``ros2 run wpfcbf_ros supervisor``)."""
     _run('supervisor')
+
+
+def goal_planner() -> NoReturn:
+    """Run the go-to-goal planner of nominal commands (``ros2 run wpfcbf_ros goal_planner``)."""
+    _run('goal_planner')
 
 
 def controller_managed() -> NoReturn:

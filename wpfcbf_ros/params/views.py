@@ -36,7 +36,10 @@ __all__ = [
     'ControllerParameters',
     'ControllerSafety',
     'Fcbf',
+    'Filter',
     'FleetControllerParameters',
+    'Gain',
+    'GoalPlannerParameters',
     'Heading',
     'Nid',
     'Qp',
@@ -315,6 +318,27 @@ class Qp:
 
 
 @dataclass(frozen=True)
+class Filter:
+    """The ``filter.*`` parameters."""
+
+    #: in mode filter, keep the FCBF row among the rows (the nominal command may then not lead away
+    #: from G faster than the FCBF allows)
+    keep_fcbf: bool
+    #: in mode filter, a nominal command older than this (by the node's clock) gives a zero command
+    #: (s); 0.5 s, as odom_timeout and the simulator's cmd_timeout: a nominal source that stops
+    #: stops the robot as soon as a base would
+    nominal_timeout: float
+
+    @classmethod
+    def from_values(cls, values: Mapping[str, Any]) -> 'Filter':
+        """Return the view of validated values (every parameter present)."""
+        return cls(
+            keep_fcbf=bool(values['filter.keep_fcbf']),
+            nominal_timeout=float(values['filter.nominal_timeout']),
+        )
+
+
+@dataclass(frozen=True)
 class Collision:
     """The ``collision.*`` parameters."""
 
@@ -396,6 +420,24 @@ class SupervisorSafety:
 
 
 @dataclass(frozen=True)
+class Gain:
+    """The ``gain.*`` parameters."""
+
+    #: linear speed per metre to the goal, times the cosine of the heading error (1/s)
+    linear: float
+    #: turn rate per radian of heading error (1/s)
+    angular: float
+
+    @classmethod
+    def from_values(cls, values: Mapping[str, Any]) -> 'Gain':
+        """Return the view of validated values (every parameter present)."""
+        return cls(
+            linear=float(values['gain.linear']),
+            angular=float(values['gain.angular']),
+        )
+
+
+@dataclass(frozen=True)
 class ControllerParameters:
     """The parameters of the ``controller`` node."""
 
@@ -414,6 +456,9 @@ class ControllerParameters:
     neighbour_timeout: float
     #: past neighbour_timeout: stop the robot, or keep avoiding the growing disc
     neighbour_timeout_action: str
+    #: fcbf (drive into G by the FCBF) or filter (publish the command nearest to the nominal one on
+    #: cmd_vel_nominal that the safety, wall and actuator rows allow)
+    mode: str
     #: publish geometry_msgs/TwistStamped
     cmd_vel_stamped: bool
     #: let runtime changes weaken safety.*, arena.*, actuator.*, nid.l and odom_timeout (false:
@@ -448,6 +493,8 @@ class ControllerParameters:
     admission: ControllerAdmission
     #: The ``qp.*`` parameters.
     qp: Qp
+    #: The ``filter.*`` parameters.
+    filter: Filter
 
     @classmethod
     def from_values(cls, values: Mapping[str, Any]) -> 'ControllerParameters':
@@ -460,6 +507,7 @@ class ControllerParameters:
             odom_timeout=float(values['odom_timeout']),
             neighbour_timeout=float(values['neighbour_timeout']),
             neighbour_timeout_action=str(values['neighbour_timeout_action']),
+            mode=str(values['mode']),
             cmd_vel_stamped=bool(values['cmd_vel_stamped']),
             allow_unsafe_changes=bool(values['allow_unsafe_changes']),
             use_sim_time=bool(values['use_sim_time']),
@@ -476,6 +524,7 @@ class ControllerParameters:
             deadlock=ControllerDeadlock.from_values(values),
             admission=ControllerAdmission.from_values(values),
             qp=Qp.from_values(values),
+            filter=Filter.from_values(values),
         )
 
 
@@ -609,4 +658,47 @@ class SupervisorParameters:
             safety=SupervisorSafety.from_values(values),
             barrier=Barrier.from_values(values),
             nid=Nid.from_values(values),
+        )
+
+
+@dataclass(frozen=True)
+class GoalPlannerParameters:
+    """The parameters of the ``goal_planner`` node."""
+
+    #: the robot it drives (empty: the node namespace)
+    robot_name: str
+    #: goal x, y of the robot centre (m)
+    goal: Tuple[float, ...]
+    #: rate of the nominal commands (Hz)
+    rate_hz: float
+    #: largest nominal linear speed (m/s)
+    max_linear_speed: float
+    #: largest nominal turn rate (rad/s)
+    max_angular_speed: float
+    #: within this distance of the goal the nominal command is zero (m)
+    goal_tolerance: float
+    #: publish geometry_msgs/TwistStamped (as the controller's cmd_vel_stamped)
+    cmd_vel_stamped: bool
+    #: run on simulated time from /clock (rosgraph_msgs/Clock), published by unicycle_sim
+    use_sim_time: bool
+    #: rclpy executor: events (rclpy.experimental.EventsExecutor; an rclpy older than 7.1.4 falls
+    #: back to single_threaded, with a warning) or single_threaded; other transports ignore it
+    executor: str
+    #: The ``gain.*`` parameters.
+    gain: Gain
+
+    @classmethod
+    def from_values(cls, values: Mapping[str, Any]) -> 'GoalPlannerParameters':
+        """Return the view of validated values (every parameter present)."""
+        return cls(
+            robot_name=str(values['robot_name']),
+            goal=tuple(float(x) for x in values['goal']),
+            rate_hz=float(values['rate_hz']),
+            max_linear_speed=float(values['max_linear_speed']),
+            max_angular_speed=float(values['max_angular_speed']),
+            goal_tolerance=float(values['goal_tolerance']),
+            cmd_vel_stamped=bool(values['cmd_vel_stamped']),
+            use_sim_time=bool(values['use_sim_time']),
+            executor=str(values['executor']),
+            gain=Gain.from_values(values),
         )

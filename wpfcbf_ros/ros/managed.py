@@ -24,10 +24,11 @@ steps of the ROS 2 node lifecycle, so that both behave the same once active:
   and validates them with the logic; invalid ones make the transition fail, with an error that
   names the parameter, and the node stays unconfigured (the parameters declared so far stay
   declared: ``ros2 param set`` can correct them before the next configure). It creates the
-  publishers, as lifecycle publishers that stay silent until the node is active, its services,
-  clients and its own timers; the logic's subscriptions and timers wait for activate.
-- **activate**: publishers enabled, then the logic's subscriptions and timers created, and what
-  the logic publishes at start published.
+  publishers, as lifecycle publishers that stay silent until the node is active, its services
+  (``~/enable``), clients and its own timers (``/diagnostics``, type checks), which wait
+  cancelled; the logic's subscriptions and timers wait for activate.
+- **activate**: publishers enabled and the node's timers restarted, then the logic's
+  subscriptions and timers created, and what the logic publishes at start published.
 - **deactivate**: the logic's subscriptions and timers destroyed, the node's other timers
   cancelled, a zero command published for each robot a controller drives (its status says
   why), then publishers disabled: nothing more is published.
@@ -100,10 +101,10 @@ class DeferredInputs:
     """
     What a node's ``wire`` would start at once, kept for activate: subscriptions and timers.
 
-    ``wire`` creates the publishers at once (:meth:`LogicNode.wire_outputs`) and leaves the rest
-    here; :meth:`start` creates them (:meth:`LogicNode.wire_inputs`), and :meth:`stop` destroys
-    every subscription and timer the node created since (a ``rate_hz`` change restarts the
-    logic's timers).
+    ``wire`` creates the publishers and services at once (:meth:`LogicNode.wire_outputs`) and
+    leaves the rest here; :meth:`start` creates them (:meth:`LogicNode.wire_inputs`), and
+    :meth:`stop` destroys every subscription and timer the node created since (a ``rate_hz``
+    change restarts the logic's timers).
     """
 
     def __init__(self, node: LogicNode) -> None:
@@ -223,6 +224,8 @@ class ManagedNode(LogicNode, _LifecycleNode):
             self.get_logger().error('configure failed: the node stays unconfigured')
             return TransitionCallbackReturn.FAILURE
         self._configured = created_since(self, before)
+        for timer in self._configured['timers']:     # inactive: activate starts them
+            timer.cancel()
         self.get_logger().info('configured (inactive)')
         return super().on_configure(state)
 

@@ -69,18 +69,13 @@ class UnicycleSimNode(LogicNode):
                               'set cmd_vel_stamped the same on the simulator and the '
                               'controllers')
             for n in names]
-        self.check_timer = steady_timer(self, 1.0, self.check_callback)
+        self.check_timer = steady_timer(self, 1.0, self.check_types)
         self.get_logger().info(f'simulating {len(names)} robots, dt = {params["dt"]:g} s, '
                                f'real-time factor {params["real_time_factor"]:g}')
 
     def now(self) -> float:
         """Return the simulated time: commands and resets are timed on the simulator's clock."""
         return self.logic.fleet.time
-
-    def check_callback(self) -> None:
-        """Look for command publishers of another message type."""
-        for check in self.type_checks:
-            check()
 
     def send(self, publications: List[Publication]) -> None:
         """Publish the logic's messages; broadcast the TF of the poses among them."""
