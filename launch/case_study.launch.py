@@ -15,8 +15,9 @@
 """
 The case study under ROS 2: the simulator, N namespaced controllers and the supervisor.
 
-    ros2 launch wpfcbf_ros case_study.launch.py [params_file:=FILE] [num_robots:=N]
-        [shutdown_on_converged:=true] [use_sim_time:=false] [controllers:=per_robot|fleet]
+    ros2 launch wpfcbf_ros case_study.launch.py [params_file:=FILE] [fleet:=FILE] [num_robots:=N]
+        [sim:=true|false] [shutdown_on_converged:=true] [use_sim_time:=false]
+        [controllers:=per_robot|fleet]
 
 The nodes and their per-node values come from ``wpfcbf_ros.runs.launch_plan.fleet_nodes``, the
 one list that the in-process and DDS runs and the rclpy fleet test use too: robot names and
@@ -26,7 +27,15 @@ first ``num_robots`` of them, each controller as ``/<robot>/controller`` with ``
 ``controllers:=fleet`` runs those controller nodes in one process, ``fleet_controller``, instead
 of a process each. With ``shutdown_on_converged:=true`` the launch ends when the supervisor
 exits.
+
+``fleet:=FILE`` is a fleet description (``wpfcbf_ros.params.fleet_description``): the robots,
+their initial poses and per-robot overrides come from it, written as a parameter file that every
+node takes after ``params_file`` (so it wins), and its topic remappings go to every node.
+``sim:=false`` starts no simulator: the robots are real, nothing publishes ``/clock`` and
+``use_sim_time`` (which follows ``sim``) is false.
 """
+
+import tempfile
 
 from launch import LaunchContext, LaunchDescription
 from launch.actions import (DeclareLaunchArgument, EmitEvent, OpaqueFunction,
@@ -37,7 +46,8 @@ from launch.substitutions import LaunchConfiguration, PathJoinSubstitution
 from launch_ros.actions import Node
 from launch_ros.substitutions import FindPackageShare
 
-from wpfcbf_ros.runs.launch_plan import CONTROLLERS, fleet_nodes
+from wpfcbf_ros.params.fleet_description import load_fleet_description, write_parameter_file
+from wpfcbf_ros.runs.launch_plan import CONTROLLERS, described, fleet_nodes
 from wpfcbf_ros.params.yaml_file import load_parameter_file
 
 
@@ -48,17 +58,30 @@ def _flag(context: LaunchContext, name: str) -> bool:
 def launch_fleet(context: LaunchContext):
     """Create the nodes for the robots the parameter file lists."""
     params_file = LaunchConfiguration('params_file').perform(context)
-    count = int(LaunchConfiguration('num_robots').perform(context))
+    number = LaunchConfiguration('num_robots').perform(context)
+    count = int(number) if number else None
     shutdown = _flag(context, 'shutdown_on_converged')
-    plan = fleet_nodes(load_parameter_file(params_file), params_file, count, shutdown,
-                       _flag(context, 'use_sim_time'),
-                       LaunchConfiguration('controllers').perform(context))
+    fleet = LaunchConfiguration('fleet').perform(context)
+    description = load_fleet_description(fleet) if fleet else None
+    blocks = described(load_parameter_file(params_file), description, count)
+    plan = fleet_nodes(blocks, params_file, count, shutdown, _flag(context, 'use_sim_time'),
+                       LaunchConfiguration('controllers').perform(context),
+                       _flag(context, 'sim'))
+    files = [params_file]
+    remappings = []
+    if description is not None:
+        folder = tempfile.mkdtemp(prefix='wpfcbf_fleet_')
+        files.append(str(write_parameter_file(
+            description.first(count or len(description.robots)).parameter_blocks(),
+            f'{folder}/fleet.params.yaml', [f'the fleet description {fleet}'])))
+        remappings = description.remappings()
     # Every node with its namespace ('/' at the root), so that launch_ros writes its values
     # under the node's own name: with no namespace it would write them under /**, before the
     # file's node-named blocks in rcl's order, and they would lose to those.
     nodes = {spec.fqn: Node(package='wpfcbf_ros', executable=spec.executable, name=spec.name,
                             namespace=f'/{spec.namespace}', output='screen',
-                            parameters=[params_file, spec.launch_values()])
+                            parameters=[*files, spec.launch_values()],
+                            remappings=remappings)
              for spec in plan}
     actions = list(nodes.values())
     if shutdown:
@@ -75,13 +98,20 @@ def generate_launch_description() -> LaunchDescription:
     return LaunchDescription([
         DeclareLaunchArgument('params_file', default_value=default_params,
                               description='ROS 2 parameter file of the fleet'),
-        DeclareLaunchArgument('num_robots', default_value='6',
-                              description='how many of the file\'s robots to start'),
+        DeclareLaunchArgument('fleet', default_value='',
+                              description='fleet description file (robots, initial poses, '
+                                          'per-robot overrides and topics); empty: the '
+                                          'parameter file\'s robots'),
+        DeclareLaunchArgument('num_robots', default_value='',
+                              description='how many of the fleet\'s robots to start (empty: '
+                                          'all)'),
+        DeclareLaunchArgument('sim', default_value='true', choices=['true', 'false'],
+                              description='start the simulator; false: real robots, no /clock'),
         DeclareLaunchArgument('shutdown_on_converged', default_value='false',
                               description='end the launch once every robot converged'),
-        DeclareLaunchArgument('use_sim_time', default_value='true',
-                              description='controllers and supervisor follow the simulator\'s '
-                                          '/clock'),
+        DeclareLaunchArgument('use_sim_time', default_value=LaunchConfiguration('sim'),
+                              description='controllers and supervisor follow /clock (default: '
+                                          'as sim)'),
         DeclareLaunchArgument('controllers', default_value='per_robot',
                               choices=list(CONTROLLERS),
                               description='a controller process per robot, or one process '

@@ -182,3 +182,108 @@ def test_ros2_run_and_ros2_param_as_documented(shells, tmp_path):
     assert kept.proc.returncode == 0 and 'Double value is: 0.5' in kept.output, kept.output
     controller.ctrl_c()
     assert controller.wait(30) == 0, controller.output
+
+
+def test_ros2_launch_of_a_fleet_description_converges_and_exits_0(shells):
+    launch = shells('launch_fleet_description.sh')
+    assert launch.wait(240) == 0, launch.output[-4000:]
+    assert 'every robot converged' in launch.output, launch.output[-4000:]
+    _clean_exits(launch, 5)
+
+
+#: The description of docs/tutorials/real-robots.md: two bases behind diff_drive_controller.
+REAL_ROBOTS = """\
+cmd_vel_stamped: true
+robots:
+  - name: robot_1
+    initial_pose: [0.78, -0.56, -1.54]
+    odom_topic: diff_drive_controller/odom
+    cmd_vel_topic: diff_drive_controller/cmd_vel
+  - name: robot_2
+    initial_pose: [-0.78, -0.56, 1.84]
+    odom_topic: diff_drive_controller/odom
+    cmd_vel_topic: diff_drive_controller/cmd_vel
+    overrides: {safety.gamma: 3.0}
+"""
+
+
+class FakeBases:
+    """
+    Two diff-drive bases as the test stands them in: odometry out, TwistStamped commands in.
+
+    Each integrates the unicycle with its last command at 30 Hz and publishes nav_msgs/Odometry
+    on ``/<robot>/diff_drive_controller/odom`` (frame ``<robot>/odom``), stamped by the wall
+    clock, in the world frame the description's initial poses are given in.
+    """
+
+    def __init__(self, executor, poses) -> None:
+        from geometry_msgs.msg import TwistStamped  # noqa: PLC0415
+        from nav_msgs.msg import Odometry  # noqa: PLC0415
+        import rclpy  # noqa: PLC0415
+        self.node = rclpy.create_node('fake_bases')
+        executor.add_node(self.node)
+        self.Odometry = Odometry
+        self.poses = {name: list(pose) for name, pose in poses.items()}
+        self.commands = {name: [] for name in poses}
+        self.odom = {name: self.node.create_publisher(
+            Odometry, f'/{name}/diff_drive_controller/odom', 10) for name in poses}
+        for name in poses:
+            self.node.create_subscription(
+                TwistStamped, f'/{name}/diff_drive_controller/cmd_vel',
+                lambda msg, name=name: self.commands[name].append(
+                    (time.time(), msg)), 10)
+        self.node.create_timer(1 / 30, self._step)
+
+    def _step(self) -> None:
+        import math  # noqa: PLC0415
+        now = self.node.get_clock().now().to_msg()
+        for name, pose in self.poses.items():
+            if self.commands[name]:
+                cmd = self.commands[name][-1][1].twist
+                pose[0] += cmd.linear.x * math.cos(pose[2]) / 30
+                pose[1] += cmd.linear.x * math.sin(pose[2]) / 30
+                pose[2] += cmd.angular.z / 30
+            msg = self.Odometry()
+            msg.header.stamp = now
+            msg.header.frame_id = f'{name}/odom'
+            msg.child_frame_id = f'{name}/base_link'
+            msg.pose.pose.position.x, msg.pose.pose.position.y = pose[0], pose[1]
+            msg.pose.pose.orientation.z = math.sin(pose[2] / 2)
+            msg.pose.pose.orientation.w = math.cos(pose[2] / 2)
+            self.odom[name].publish(msg)
+
+
+@pytest.mark.parametrize('controllers', ['per_robot', 'fleet'])
+def test_ros2_launch_of_real_robots_drives_fake_bases_on_wall_time(executor, tmp_path,
+                                                                   controllers):
+    ros_workspace()
+    (tmp_path / 'my_robots.fleet.yaml').write_text(REAL_ROBOTS)
+    bases = FakeBases(executor, {'robot_1': (0.78, -0.56, -1.54),
+                                 'robot_2': (-0.78, -0.56, 1.84)})
+    command = documented('launch_real_robots.sh').strip()
+    launch = Shell(f'{command} controllers:={controllers}', tmp_path, 'real')
+    try:
+        def moving() -> bool:
+            executor.spin_once(timeout_sec=0.05)
+            return all(sum(abs(m.twist.linear.x) > 1e-3 for _, m in c) >= 30
+                       for c in bases.commands.values())
+        assert wait_for(moving, 90, step=0.0), launch.output[-4000:]
+        node = bases.node
+        # no simulator: nothing on /clock, nothing on the default topics, nobody on sim time
+        assert node.count_publishers('/clock') == 0 and node.count_subscribers('/clock') == 0
+        for name, received in bases.commands.items():
+            assert node.count_publishers(f'/{name}/odom') == 0
+            assert node.count_subscribers(f'/{name}/cmd_vel') == 0
+            # every controller takes every robot's odometry from its base's topic
+            assert node.count_subscribers(f'/{name}/diff_drive_controller/odom') >= 2
+            for arrived, msg in received[-30:]:
+                stamp = msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec
+                assert abs(stamp - arrived) < 1.0, (name, stamp, arrived)
+                assert msg.header.frame_id == f'{name}/base_link'
+        assert abs(bases.poses['robot_1'][1] + 0.56) + abs(bases.poses['robot_2'][1] + 0.56) \
+            > 0.01, bases.poses
+    finally:
+        launch.ctrl_c()
+        code = launch.wait(60)
+    assert code == 0, launch.output[-4000:]
+    _clean_exits(launch, 3 if controllers == 'per_robot' else 2)

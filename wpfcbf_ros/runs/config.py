@@ -18,7 +18,9 @@ A fleet's parameters from one ROS 2 parameter file, resolved per node as ``ros2 
 The nodes are those of :func:`wpfcbf_ros.runs.launch_plan.fleet_nodes`, the list that
 ``launch/case_study.launch.py`` starts: ``/unicycle_sim``, ``/supervisor`` and
 ``/<robot>/controller``. Each node takes the file, then its per-node values as a node-named
-block after it, resolved with rcl's rule (:mod:`wpfcbf_ros.params.yaml_file`).
+block after it, resolved with rcl's rule (:mod:`wpfcbf_ros.params.yaml_file`). A fleet
+description, when given, comes between the two (:func:`~wpfcbf_ros.runs.launch_plan.described`):
+what it says wins over the file, as under ``ros2 launch ... fleet:=FILE``.
 """
 
 from dataclasses import dataclass
@@ -30,12 +32,13 @@ from wpfcbf_ros.control.controller import barrier_from_parameters
 from wpfcbf_ros.core.analysis import capacity_warning
 from wpfcbf_ros.errors import ParameterError
 from wpfcbf_ros.nodes.topics import controller_fqn
+from wpfcbf_ros.params.fleet_description import load_fleet_description
 from wpfcbf_ros.params.schema import NODE_SCHEMAS
 from wpfcbf_ros.params.validate import validate_parameters
 from wpfcbf_ros.params.views import ControllerParameters
 from wpfcbf_ros.params.yaml_file import (load_parameter_file, merge_sources, node_overrides,
                                          unknown_keys)
-from wpfcbf_ros.runs.launch_plan import fleet_nodes, SIMULATOR_FQN, SUPERVISOR_FQN
+from wpfcbf_ros.runs.launch_plan import described, fleet_nodes, SIMULATOR_FQN, SUPERVISOR_FQN
 
 __all__ = [
     'SIMULATOR_FQN',
@@ -86,19 +89,25 @@ class FleetConfig:
 
 
 def load_fleet_config(path: Optional[Union[str, Path]] = None,
-                      robots: Optional[int] = None) -> FleetConfig:
+                      robots: Optional[int] = None,
+                      fleet: Optional[Union[str, Path]] = None) -> FleetConfig:
     """
     Read and validate a fleet parameter file; ``robots`` keeps the first N robots only.
+
+    ``fleet`` is a fleet description (:mod:`wpfcbf_ros.params.fleet_description`): the robots,
+    their initial poses and their overrides then come from it; without it, from the file.
 
     Raises
     ------
     ParameterError
-        Naming the parameter (and the block) that is unknown, of the wrong type or invalid.
+        Naming the parameter (and the block) that is unknown, of the wrong type or invalid, or
+        the field of the description.
 
     """
     path = Path(path) if path is not None else default_params_file()
-    blocks = load_parameter_file(path)
-    source = str(path)
+    description = load_fleet_description(fleet) if fleet is not None else None
+    blocks = described(load_parameter_file(path), description, robots)
+    source = str(path) if fleet is None else f'{path} with {fleet}'
     nodes = fleet_nodes(blocks, source, robots)
     values = {}
     for node in nodes:

@@ -21,6 +21,10 @@ fleet controller process). The launch file maps each :class:`NodeLaunch` to a
 process with ``--ros-args`` and a node-named parameter file (what launch_ros makes of a dict),
 and :func:`wpfcbf_ros.runs.config.load_fleet_config` to the same resolution in process and over
 DDS.
+
+A fleet description (:mod:`wpfcbf_ros.params.fleet_description`) joins the parameter file as the
+source after it (:func:`described`): its robots, initial poses and per-robot overrides win over
+the file's, and the plan reads the robots from the result as from any file.
 """
 
 from dataclasses import dataclass
@@ -31,11 +35,12 @@ from typing import Any, Dict, List, Optional
 import yaml
 
 from wpfcbf_ros.errors import ParameterError
+from wpfcbf_ros.params.fleet_description import FleetDescription
 from wpfcbf_ros.params.schema import SIMULATOR
-from wpfcbf_ros.params.yaml_file import node_overrides, ParameterFile
+from wpfcbf_ros.params.yaml_file import merge_sources, node_overrides, ParameterFile
 
 __all__ = ['CONTROLLERS', 'SIMULATOR_FQN', 'SUPERVISOR_FQN', 'NodeLaunch', 'controller_values',
-           'fleet_nodes']
+           'described', 'fleet_nodes']
 
 SIMULATOR_FQN = '/unicycle_sim'
 SUPERVISOR_FQN = '/supervisor'
@@ -103,9 +108,30 @@ def controller_values(robot: str, robots: List[str], use_sim_time: bool) -> Dict
             'use_sim_time': use_sim_time}
 
 
+def described(blocks: ParameterFile, description: Optional[FleetDescription],
+              robots: Optional[int] = None) -> ParameterFile:
+    """
+    Return a parameter file's blocks with a fleet description after them (without one: as is).
+
+    With ``robots``, the description's first N robots only (none of the others' overrides).
+
+    Raises
+    ------
+    ParameterError
+        ``robots`` is out of range for the description.
+
+    """
+    if description is None:
+        return blocks
+    if robots is not None:
+        description = description.first(robots)
+    return merge_sources([blocks, description.parameter_blocks()])
+
+
 def fleet_nodes(blocks: ParameterFile, source: str, robots: Optional[int] = None,
                 shutdown_on_converged: Optional[bool] = None,
-                use_sim_time: bool = True, controllers: str = 'per_robot') -> List[NodeLaunch]:
+                use_sim_time: bool = True, controllers: str = 'per_robot',
+                simulator: bool = True) -> List[NodeLaunch]:
     """
     Return the simulator, the controllers and the supervisor of a fleet file.
 
@@ -114,7 +140,8 @@ def fleet_nodes(blocks: ParameterFile, source: str, robots: Optional[int] = None
     a process, ``/<robot>/controller``, with :func:`controller_values`; with ``fleet`` one
     process, ``/fleet_controller`` with the ``robots``, runs the same controller nodes (it gives
     each those values). Controllers and supervisor run on the simulator's ``/clock`` when
-    ``use_sim_time``.
+    ``use_sim_time``. Without ``simulator`` there is no simulator: the robots are real, their odometry
+    comes from their bases (the simulator's parameters still name them).
 
     Raises
     ------
@@ -145,9 +172,10 @@ def fleet_nodes(blocks: ParameterFile, source: str, robots: Optional[int] = None
     else:
         control = [NodeLaunch('controller', 'controller', name,
                               controller_values(name, names, use_sim_time)) for name in names]
+    sim_node = [NodeLaunch('unicycle_sim', 'unicycle_sim', '',
+                           {'robots': names, 'initial_poses': poses})] if simulator else []
     return [
-        NodeLaunch('unicycle_sim', 'unicycle_sim', '',
-                   {'robots': names, 'initial_poses': poses}),
+        *sim_node,
         *control,
         NodeLaunch('supervisor', 'supervisor', '', supervisor),
     ]
