@@ -72,7 +72,7 @@ def check_run_outputs(args: argparse.Namespace) -> None:
 
 def main(args: argparse.Namespace) -> int:
     """Run the case study and write metrics.json, trajectories.csv, the figure and the bag."""
-    config = perturbed(load_fleet_config(args.params), args.seed)
+    config = perturbed(load_fleet_config(args.params, fleet=args.fleet), args.seed)
     check_run_outputs(args)
     warn_capacity(config)
     print(f'case study: {len(config.robots)} robots, parameters from {config.source}')

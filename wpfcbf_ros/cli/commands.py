@@ -33,6 +33,8 @@ from wpfcbf_ros.dds.faults import parse_fault
 __all__ = ['COMMANDS', 'RUNNERS', 'Command', 'build_parser', 'epilog', 'exit_codes']
 
 PARAMS_HELP = 'ROS 2 parameter file of the fleet (default: the case study, config/case_study.yaml)'
+FLEET_HELP = ('fleet description: the robots, their initial poses and per-robot overrides, which '
+              'win over --params (default: the robots of --params)')
 
 
 class Command(NamedTuple):
@@ -65,6 +67,7 @@ def _node_fault(text: str) -> Tuple[str, str]:
 
 def _run_options(parser: argparse.ArgumentParser, out: str, out_note: str = '') -> None:
     parser.add_argument('--params', type=Path, default=None, metavar='FILE', help=PARAMS_HELP)
+    parser.add_argument('--fleet', type=Path, default=None, metavar='FILE', help=FLEET_HELP)
     parser.add_argument('--out', type=Path, default=Path(out), metavar='DIR',
                         help=f'output folder (default: {out}){out_note}')
     parser.add_argument('--duration', type=positive_float, default=60.0, metavar='S',
@@ -156,9 +159,11 @@ def _robotarium(parser: argparse.ArgumentParser) -> None:
         'Write a submission folder for the Robotarium: main.py, the controller and Algorithm 1 '
         'as flat modules generated from this package, and the parameters as Python literals. '
         "Parameters that would break the Robotarium's rules are refused, naming the parameter.",
-        ('wpfcbf robotarium export --params config/case_study.yaml --out out/robotarium',),
+        ('wpfcbf robotarium export --params config/case_study.yaml --out out/robotarium',
+         'wpfcbf robotarium export --fleet config/case_study.fleet.yaml --out out/robotarium'),
         'never: the folder is written or the command stops with exit code 2')
     export.add_argument('--params', type=Path, default=None, metavar='FILE', help=PARAMS_HELP)
+    export.add_argument('--fleet', type=Path, default=None, metavar='FILE', help=FLEET_HELP)
     export.add_argument('--out', type=Path, required=True, metavar='DIR',
                         help='submission folder to write')
     export.add_argument('--robots', type=at_least(1), default=None, metavar='N',

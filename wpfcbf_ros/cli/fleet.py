@@ -26,7 +26,8 @@ from wpfcbf_ros.dds.faults import FaultPlan
 from wpfcbf_ros.nodes import ControllerLogic, SimulatorLogic, SupervisorLogic
 from wpfcbf_ros.nodes.logic import NodeLogic
 from wpfcbf_ros.nodes.topics import CLOCK_TOPIC
-from wpfcbf_ros.runs.config import default_params_file, FleetConfig, load_fleet_config
+from wpfcbf_ros.runs.config import (default_params_file, FleetConfig, load_fleet_config,
+                                    write_described_parameters)
 from wpfcbf_ros.runs.metrics import run_outcome
 from wpfcbf_ros.runs.run import run_fleet
 
@@ -69,7 +70,7 @@ def check_faults(config: FleetConfig, faults: Dict[str, List[str]], simulator: s
 def main(args: argparse.Namespace) -> int:
     """Run the fleet; write metrics.json, trajectories.csv, the figure and the bag (--bag)."""
     params = args.params or default_params_file()
-    config = load_fleet_config(params)
+    config = load_fleet_config(params, fleet=args.fleet)
     faults: Dict[str, List[str]] = {}
     for key, rule in args.inject:
         faults.setdefault(key, []).append(rule)
@@ -80,6 +81,10 @@ def main(args: argparse.Namespace) -> int:
         check_faults(config, faults, launcher.SIMULATOR, launcher.SUPERVISOR)
     check_run_outputs(args)
     warn_capacity(config)
+    if launcher is not None and args.fleet is not None:
+        (args.out / 'logs').mkdir(parents=True, exist_ok=True)
+        params = write_described_parameters(params, args.fleet,
+                                            args.out / 'logs' / 'fleet.params.yaml')
     bag = open_bag(args, config)
     try:
         if launcher is None:

@@ -40,7 +40,7 @@ def main(args: argparse.Namespace) -> int:
 
 def export_main(args: argparse.Namespace) -> int:
     """Write the submission folder and say what to upload."""
-    config = load_fleet_config(args.params, robots=args.robots)
+    config = load_fleet_config(args.params, robots=args.robots, fleet=args.fleet)
     warn_capacity(config)
     files = export_submission(config, args.out, args.duration)
     print(f'robotarium export: {len(config.robots)} robots, parameters from {config.source}')

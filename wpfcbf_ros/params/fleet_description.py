@@ -128,8 +128,8 @@ class FleetDescription:
 
         ``/unicycle_sim`` gets ``robots`` and the flat ``initial_poses`` (the launch plan gives
         the other nodes their robots from these), ``/supervisor`` the ``robots``, and each
-        robot with ``overrides`` a block ``/<robot>/controller`` of them; ``cmd_vel_stamped``, when given, goes to the simulator
-        and to every controller.
+        robot with ``overrides`` a block ``/<robot>/controller`` of them; ``cmd_vel_stamped``,
+        when given, goes to the simulator and to every controller.
         """
         names = self.names
         poses = [value for r in self.robots for value in r.initial_pose]
@@ -208,10 +208,10 @@ def _overrides(value: Any, field: str, source: str) -> Dict[str, Any]:
         if name in _NOT_OVERRIDDEN:
             raise ParameterError(f'{field}.{name}', f'set by the launch or the top level, not '
                                                     f'per robot{_where(source)}')
-        if spec.type == 'double' and isinstance(raw, int) and not isinstance(raw, bool):
-            raw = float(raw)        # a description is not rcl: 3 means 3.0
+        # a description is not read by rcl: 3 means 3.0 for a double
+        number = spec.type == 'double' and isinstance(raw, int) and not isinstance(raw, bool)
         try:
-            out[name] = check_value(spec, raw, strict=True)
+            out[name] = check_value(spec, float(raw) if number else raw, strict=True)
         except ParameterError as exc:
             raise ParameterError(f'{field}.{name}', f'{exc.reason}{_where(source)}') from None
     return out

@@ -32,7 +32,7 @@ from wpfcbf_ros.control.controller import barrier_from_parameters
 from wpfcbf_ros.core.analysis import capacity_warning
 from wpfcbf_ros.errors import ParameterError
 from wpfcbf_ros.nodes.topics import controller_fqn
-from wpfcbf_ros.params.fleet_description import load_fleet_description
+from wpfcbf_ros.params.fleet_description import load_fleet_description, write_parameter_file
 from wpfcbf_ros.params.schema import NODE_SCHEMAS
 from wpfcbf_ros.params.validate import validate_parameters
 from wpfcbf_ros.params.views import ControllerParameters
@@ -46,6 +46,7 @@ __all__ = [
     'FleetConfig',
     'default_params_file',
     'load_fleet_config',
+    'write_described_parameters',
 ]
 
 
@@ -123,3 +124,24 @@ def load_fleet_config(path: Optional[Union[str, Path]] = None,
     names = values[SIMULATOR_FQN]['robots']
     return FleetConfig(source, values[SIMULATOR_FQN], values[SUPERVISOR_FQN],
                        {name: values[controller_fqn(name)] for name in names})
+
+
+def write_described_parameters(path: Optional[Union[str, Path]], fleet: Union[str, Path],
+                               out: Union[str, Path]) -> Path:
+    """
+    Write a parameter file and a fleet description as one parameter file ``out``; return it.
+
+    For what takes a single parameter file (the DDS nodes): the same values as
+    :func:`load_fleet_config` with ``fleet`` resolves (the description's topic remappings are for
+    ROS 2 launches and are not written).
+
+    Raises
+    ------
+    ParameterError
+        The file or the description is invalid.
+
+    """
+    path = Path(path) if path is not None else default_params_file()
+    load_fleet_config(path, fleet=fleet)
+    blocks = described(load_parameter_file(path), load_fleet_description(fleet))
+    return write_parameter_file(blocks, out, [f'{path} with the fleet description {fleet}'])

@@ -140,8 +140,8 @@ def fleet_nodes(blocks: ParameterFile, source: str, robots: Optional[int] = None
     a process, ``/<robot>/controller``, with :func:`controller_values`; with ``fleet`` one
     process, ``/fleet_controller`` with the ``robots``, runs the same controller nodes (it gives
     each those values). Controllers and supervisor run on the simulator's ``/clock`` when
-    ``use_sim_time``. Without ``simulator`` there is no simulator: the robots are real, their odometry
-    comes from their bases (the simulator's parameters still name them).
+    ``use_sim_time``. Without ``simulator`` there is no simulator node: the robots are real,
+    their odometry comes from their bases (the simulator's parameters still name them).
 
     Raises
     ------
