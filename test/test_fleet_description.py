@@ -55,8 +55,8 @@ def three(tmp_path) -> Path:
 
 
 def test_the_case_study_description_is_the_parameter_files_fleet():
-    plain, described_ = load_fleet_config(CASE_STUDY), load_fleet_config(CASE_STUDY,
-                                                                          fleet=CASE_STUDY_FLEET)
+    plain = load_fleet_config(CASE_STUDY)
+    described_ = load_fleet_config(CASE_STUDY, fleet=CASE_STUDY_FLEET)
     assert (plain.simulator, plain.supervisor, plain.controllers) == \
         (described_.simulator, described_.supervisor, described_.controllers)
 
@@ -211,9 +211,8 @@ def _launched(function, **arguments):
 def test_sim_false_launches_no_simulator(three, controllers, executables):
     case_study = _launch_module('case_study')
     launched = _launched(case_study.launch_fleet, params_file=str(CASE_STUDY),
-                            fleet=str(three), num_robots='', sim='false',
-                            use_sim_time='false', shutdown_on_converged='false',
-                            controllers=controllers)
+                         fleet=str(three), num_robots='', sim='false', use_sim_time='false',
+                         shutdown_on_converged='false', controllers=controllers)
     assert launched == executables
 
 

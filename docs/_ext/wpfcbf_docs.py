@@ -27,7 +27,7 @@ import re
 from typing import Any, List
 
 from wpfcbf_ros.cli.reference import markdown_reference
-from wpfcbf_ros.params import safety
+from wpfcbf_ros.params import fleet_description, safety
 from wpfcbf_ros.params.docs import markdown_table
 from wpfcbf_ros.params.schema import NODE_SCHEMAS
 
@@ -38,6 +38,10 @@ def generated_files() -> dict:
              for node, schema in NODE_SCHEMAS.items()}
     files['controller-safety.md'] = safety.markdown_table()
     files['cli.md'] = markdown_reference()
+    files['fleet-description-fields.md'] = fleet_description.markdown_table(
+        fleet_description.FLEET_FIELDS)
+    files['fleet-description-robot.md'] = fleet_description.markdown_table(
+        fleet_description.ROBOT_FIELDS)
     return files
 
 

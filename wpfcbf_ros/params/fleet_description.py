@@ -133,8 +133,8 @@ class FleetDescription:
         """
         names = self.names
         poses = [value for r in self.robots for value in r.initial_pose]
-        stamped = {} if self.cmd_vel_stamped is None else {'cmd_vel_stamped':
-                                                          self.cmd_vel_stamped}
+        stamped = {} if self.cmd_vel_stamped is None \
+            else {'cmd_vel_stamped': self.cmd_vel_stamped}
         blocks: Dict[str, Dict[str, Any]] = {
             '/unicycle_sim': {'robots': names, 'initial_poses': poses, **stamped},
             '/supervisor': {'robots': names},
@@ -146,7 +146,7 @@ class FleetDescription:
         return blocks
 
     def remappings(self) -> List[Tuple[str, str]]:
-        """Return the topic remappings (``/robot_1/odom`` -> the base's topic) of every node."""
+        """Return the rules that remap every node to the bases' topics, default name first."""
         rules = []
         for r in self.robots:
             for default, topic in ((f'/{r.name}/odom', r.odom_topic),
