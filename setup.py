@@ -30,6 +30,7 @@ setup(
         (f'share/{PACKAGE}', ['package.xml']),
         (f'share/{PACKAGE}/launch', sorted(glob('launch/*.launch.py'))),
         (f'share/{PACKAGE}/config', sorted(glob('config/*.yaml') + glob('config/*.rviz'))),
+        (f'share/{PACKAGE}/config/fleets', sorted(glob('config/fleets/*.yaml'))),
     ],
     python_requires='>=3.10',
     install_requires=['setuptools', 'numpy>=1.22', 'scipy>=1.8', 'osqp>=1.0', 'PyYAML>=5.4',

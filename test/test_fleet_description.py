@@ -30,7 +30,7 @@ from wpfcbf_ros.runs.launch_plan import described, fleet_nodes
 
 ROOT = Path(__file__).resolve().parents[1]
 CASE_STUDY = ROOT / 'config' / 'case_study.yaml'
-CASE_STUDY_FLEET = ROOT / 'config' / 'case_study.fleet.yaml'
+CASE_STUDY_FLEET = ROOT / 'config' / 'fleets' / 'case_study.yaml'
 
 #: Three robots, in another order and place than the parameter file's, one with overrides.
 THREE = """\

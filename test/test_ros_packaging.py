@@ -133,7 +133,11 @@ def test_data_files_install_every_launch_and_config_file():
     assert "f'share/{PACKAGE}/launch'" in text and "f'share/{PACKAGE}/config'" in text
     assert sorted(p.name for p in (ROOT / 'launch').iterdir() if p.is_file()) == \
         ['case_study.launch.py', 'robot.launch.py']
-    assert all(p.suffix in ('.yaml', '.rviz') for p in (ROOT / 'config').iterdir())
+    assert "glob('config/fleets/*.yaml')" in text and "f'share/{PACKAGE}/config/fleets'" in text
+    assert all(p.suffix in ('.yaml', '.rviz') for p in (ROOT / 'config').iterdir()
+               if p.is_file())
+    assert [p.name for p in (ROOT / 'config').iterdir() if p.is_dir()] == ['fleets']
+    assert all(p.suffix == '.yaml' for p in (ROOT / 'config' / 'fleets').iterdir())
 
 
 def imported_packages(path):

@@ -160,7 +160,7 @@ def _robotarium(parser: argparse.ArgumentParser) -> None:
         'as flat modules generated from this package, and the parameters as Python literals. '
         "Parameters that would break the Robotarium's rules are refused, naming the parameter.",
         ('wpfcbf robotarium export --params config/case_study.yaml --out out/robotarium',
-         'wpfcbf robotarium export --fleet config/case_study.fleet.yaml --out out/robotarium'),
+         'wpfcbf robotarium export --fleet config/fleets/case_study.yaml --out out/robotarium'),
         'never: the folder is written or the command stops with exit code 2')
     export.add_argument('--params', type=Path, default=None, metavar='FILE', help=PARAMS_HELP)
     export.add_argument('--fleet', type=Path, default=None, metavar='FILE', help=FLEET_HELP)
