@@ -56,24 +56,26 @@ def _flag(context: LaunchContext, name: str) -> bool:
 
 
 def launch_fleet(context: LaunchContext):
-    """Create the nodes for the robots the parameter file lists."""
+    """Create the nodes for the robots the fleet description, or the parameter file, lists."""
     params_file = LaunchConfiguration('params_file').perform(context)
     number = LaunchConfiguration('num_robots').perform(context)
     count = int(number) if number else None
     shutdown = _flag(context, 'shutdown_on_converged')
     fleet = LaunchConfiguration('fleet').perform(context)
     description = load_fleet_description(fleet) if fleet else None
-    blocks = described(load_parameter_file(params_file), description, count)
-    plan = fleet_nodes(blocks, params_file, count, shutdown, _flag(context, 'use_sim_time'),
+    if description is not None and count is not None:
+        description = description.first(count)
+    plan = fleet_nodes(described(load_parameter_file(params_file), description), params_file,
+                       count, shutdown, _flag(context, 'use_sim_time'),
                        LaunchConfiguration('controllers').perform(context),
                        _flag(context, 'sim'))
     files = [params_file]
     remappings = []
     if description is not None:
         folder = tempfile.mkdtemp(prefix='wpfcbf_fleet_')
-        files.append(str(write_parameter_file(
-            description.first(count or len(description.robots)).parameter_blocks(),
-            f'{folder}/fleet.params.yaml', [f'the fleet description {fleet}'])))
+        files.append(str(write_parameter_file(description.parameter_blocks(),
+                                              f'{folder}/fleet.params.yaml',
+                                              [f'the fleet description {fleet}'])))
         remappings = description.remappings()
     # Every node with its namespace ('/' at the root), so that launch_ros writes its values
     # under the node's own name: with no namespace it would write them under /**, before the
