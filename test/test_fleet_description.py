@@ -145,7 +145,7 @@ def test_a_bad_description_is_one_line_naming_the_field(text, field, words):
 
 
 @pytest.mark.parametrize('command', [['case-study'], ['fleet', '--transport', 'inprocess'],
-                                     ['robotarium', 'export']])
+                                     ['robotarium', 'export'], ['report', '--bag', 'none']])
 def test_the_commands_refuse_a_bad_description_with_exit_code_2(command, tmp_path, capsys):
     bad = tmp_path / 'bad.yaml'
     bad.write_text('robots:\n  - name: robot_1\n    initial_pose: [1, 2]\n')

@@ -189,6 +189,8 @@ def _report(parser: argparse.ArgumentParser) -> None:
     parser.add_argument('--params', type=Path, default=None, metavar='FILE',
                         help='the parameter file of the run: robots, barrier, limits '
                              '(default: config/case_study.yaml)')
+    parser.add_argument('--fleet', type=Path, default=None, metavar='FILE',
+                        help='the fleet description of the run, if it had one')
     parser.add_argument('--out', type=Path, default=Path('out/report'), metavar='DIR',
                         help='output folder (default: out/report)')
     parser.add_argument('--no-plot', action='store_true', help='skip the figures')

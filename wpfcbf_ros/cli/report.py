@@ -35,7 +35,7 @@ def main(args: argparse.Namespace) -> int:
     import_bag()
     # imported after the check: replay needs rosbags
     from wpfcbf_ros.runs.replay import replay_bag  # noqa: PLC0415
-    config = load_fleet_config(args.params)
+    config = load_fleet_config(args.params, fleet=args.fleet)
     output_folder(args.out)
     replay, metrics = replay_bag(args.bag, config)
     args.out.mkdir(parents=True, exist_ok=True)
