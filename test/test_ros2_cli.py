@@ -287,3 +287,26 @@ def test_ros2_launch_of_real_robots_drives_fake_bases_on_wall_time(executor, tmp
         code = launch.wait(60)
     assert code == 0, launch.output[-4000:]
     _clean_exits(launch, 3 if controllers == 'per_robot' else 2)
+
+
+def test_ros2_launch_of_the_real_robots_description_in_simulation_converges(executor, tmp_path):
+    ros_workspace()
+    (tmp_path / 'my_robots.fleet.yaml').write_text(REAL_ROBOTS)
+    import rclpy  # noqa: PLC0415
+    node = rclpy.create_node('graph_watch')
+    executor.add_node(node)
+    command = documented('launch_real_robots.sh').strip().replace('sim:=false', 'sim:=true')
+    launch = Shell(f'{command} shutdown_on_converged:=true', tmp_path, 'simulated')
+
+    def on_the_base_topics() -> bool:
+        executor.spin_once(timeout_sec=0.05)
+        return all(node.count_publishers(f'/{r}/diff_drive_controller/odom') == 1 and
+                   node.count_subscribers(f'/{r}/diff_drive_controller/cmd_vel') == 1
+                   for r in ('robot_1', 'robot_2'))
+    # the simulator stands in for the bases on their topics, and nobody uses the default ones
+    assert wait_for(on_the_base_topics, 90, step=0.0), launch.output[-4000:]
+    assert node.count_publishers('/robot_1/odom') == 0
+    assert node.count_subscribers('/robot_2/cmd_vel') == 0
+    assert launch.wait(240) == 0, launch.output[-4000:]
+    assert 'every robot converged' in launch.output, launch.output[-4000:]
+    _clean_exits(launch, 4)
