@@ -29,7 +29,7 @@ from typing import Any, List
 
 from wpfcbf_ros.cli.reference import markdown_reference
 from wpfcbf_ros.nodes import diagnostics, topics
-from wpfcbf_ros.params import safety
+from wpfcbf_ros.params import fleet_description, safety
 from wpfcbf_ros.params.docs import markdown_table
 from wpfcbf_ros.params.schema import NODE_SCHEMAS
 
@@ -42,6 +42,10 @@ def generated_files() -> dict:
     files['cli.md'] = markdown_reference()
     files['topics-qos.md'] = topics.markdown_qos_table()
     files['diagnostics.md'] = diagnostics.markdown_reference()
+    files['fleet-description-fields.md'] = fleet_description.markdown_table(
+        fleet_description.FLEET_FIELDS)
+    files['fleet-description-robot.md'] = fleet_description.markdown_table(
+        fleet_description.ROBOT_FIELDS)
     return files
 
 
