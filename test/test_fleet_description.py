@@ -208,12 +208,14 @@ def _launched(function, **arguments):
 @pytest.mark.parametrize('controllers, executables', [
     ('per_robot', ['controller'] * 3 + ['supervisor']),
     ('fleet', ['fleet_controller', 'supervisor'])])
-def test_sim_false_launches_no_simulator(three, controllers, executables):
+@pytest.mark.parametrize('managed, suffix', [('false', ''), ('true', '_managed')])
+def test_sim_false_launches_no_simulator(three, controllers, executables, managed, suffix):
     case_study = _launch_module('case_study')
     launched = _launched(case_study.launch_fleet, params_file=str(CASE_STUDY),
                          fleet=str(three), num_robots='', sim='false', use_sim_time='false',
-                         shutdown_on_converged='false', controllers=controllers)
-    assert launched == executables
+                         shutdown_on_converged='false', controllers=controllers,
+                         managed=managed)
+    assert launched == [f'{name}{suffix}' for name in executables]
 
 
 def test_robot_launch_refuses_a_robot_the_description_does_not_name(three):
