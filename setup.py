@@ -70,6 +70,10 @@ setup(
             'unicycle_sim = wpfcbf_ros.cli.executables:unicycle_sim',
             'supervisor = wpfcbf_ros.cli.executables:supervisor',
             'goal_planner = wpfcbf_ros.cli.executables:goal_planner',
+            'controller_managed = wpfcbf_ros.cli.executables:controller_managed',
+            'fleet_controller_managed = wpfcbf_ros.cli.executables:fleet_controller_managed',
+            'unicycle_sim_managed = wpfcbf_ros.cli.executables:unicycle_sim_managed',
+            'supervisor_managed = wpfcbf_ros.cli.executables:supervisor_managed',
         ],
     },
 )

@@ -138,6 +138,21 @@ def test_ros2_launch_with_the_documented_arguments_converges_and_exits_0(shells,
     _clean_exits(launch, nodes)
 
 
+@pytest.mark.parametrize('name, controllers', [
+    ('launch_managed.sh', [f'robot_{i}.controller' for i in range(1, 7)]),
+    ('launch_managed_fleet.sh', ['fleet_controller'])])
+def test_ros2_launch_managed_brings_every_node_up_through_configure_and_activate(
+        shells, name, controllers):
+    launch = shells(name)
+    assert launch.wait(240) == 0, launch.output[-4000:]
+    log = launch.output
+    for node in ('unicycle_sim', 'supervisor', *controllers):
+        assert f'[{node}]: configured (inactive)' in log and f'[{node}]: active' in log, \
+            (node, log[-4000:])
+    assert 'Failed to make transition' not in log and 'every robot converged' in log, log[-4000:]
+    _clean_exits(launch, 2 + len(controllers))
+
+
 @pytest.mark.parametrize('name, neighbours', [('launch_robot.sh', 2),
                                               ('launch_robot_alone.sh', 0)])
 def test_ros2_launch_of_one_robot_starts_its_controller(shells, name, neighbours):
@@ -163,6 +178,44 @@ def _until_found(start, timeout: float = 60.0) -> 'Shell':
                 time.monotonic() > end:
             return shell
         time.sleep(1)
+
+
+def test_ros2_run_of_a_managed_controller_as_documented_follows_its_lifecycle(shells):
+    from geometry_msgs.msg import Twist  # noqa: PLC0415
+    from lifecycle_msgs.msg import Transition  # noqa: PLC0415
+    from lifecycle_msgs.srv import ChangeState  # noqa: PLC0415
+
+    controller = shells('run_controller_managed.sh')
+    rclpy = require_rclpy()
+    rclpy.init()
+    node = rclpy.create_node('lifecycle_client')
+    commands: list = []
+    node.create_subscription(Twist, '/robot_1/cmd_vel', commands.append, 10)
+    client = node.create_client(ChangeState, '/robot_1/controller/change_state')
+
+    def change(transition: int) -> bool:
+        request = ChangeState.Request()
+        request.transition.id = transition
+        future = client.call_async(request)
+        rclpy.spin_until_future_complete(node, future, timeout_sec=30)
+        return future.result().success
+    try:
+        assert client.wait_for_service(timeout_sec=90), controller.output
+        assert commands == [] and 'FCBF controller' not in controller.output
+        assert change(Transition.TRANSITION_CONFIGURE), controller.output
+        assert 'FCBF controller for robot_1: 2 neighbours' in controller.output
+        assert change(Transition.TRANSITION_ACTIVATE), controller.output
+        end = time.monotonic() + 30
+        while len(commands) < 10 and time.monotonic() < end:
+            rclpy.spin_once(node, timeout_sec=0.1)
+        assert len(commands) >= 10, controller.output   # zero commands: no odometry yet
+        assert change(Transition.TRANSITION_DEACTIVATE), controller.output
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown()
+    controller.ctrl_c()
+    assert controller.wait(30) == 0, controller.output
+    assert 'inactive: stopped' in controller.output and 'Traceback' not in controller.output
 
 
 def test_ros2_run_and_ros2_param_as_documented(shells, tmp_path):

@@ -15,6 +15,9 @@
 """
 The console scripts of the ROS 2 executables (``controller``, ``goal_planner``, ...).
 
+The controller, fleet controller, simulator and supervisor each have a managed (lifecycle)
+twin, ``controller_managed`` and so on (:mod:`wpfcbf_ros.ros.managed`).
+
 They run the rclpy executables of :mod:`wpfcbf_ros.ros.entry`. Where ROS 2 is not installed
 (pip only, or Python other than 3.11 without ``/opt/ros/jazzy``) they stop with one line saying
 what is missing and how to get it, and exit code 2, instead of a traceback.
@@ -23,11 +26,14 @@ what is missing and how to get it, and exit code 2, instead of a traceback.
 import sys
 from typing import NoReturn
 
-__all__ = ['controller', 'fleet_controller', 'goal_planner', 'supervisor', 'unicycle_sim']
+__all__ = ['controller', 'controller_managed', 'fleet_controller', 'fleet_controller_managed',
+           'goal_planner', 'supervisor', 'supervisor_managed', 'unicycle_sim',
+           'unicycle_sim_managed']
 
 #: Top-level modules that only a ROS 2 install provides.
 ROS_MODULES = ('rclpy', 'rcl_interfaces', 'builtin_interfaces', 'std_msgs', 'geometry_msgs',
-               'nav_msgs', 'diagnostic_msgs', 'rosgraph_msgs', 'visualization_msgs', 'tf2_ros')
+               'nav_msgs', 'diagnostic_msgs', 'rosgraph_msgs', 'visualization_msgs', 'tf2_ros',
+               'lifecycle_msgs')
 
 
 def _run(name: str) -> NoReturn:
@@ -68,3 +74,23 @@ def supervisor() -> NoReturn:
 def goal_planner() -> NoReturn:
     """Run the go-to-goal planner of nominal commands (``ros2 run wpfcbf_ros goal_planner``)."""
     _run('goal_planner')
+
+
+def controller_managed() -> NoReturn:
+    """Run the controller as a lifecycle node (``ros2 run wpfcbf_ros controller_managed``)."""
+    _run('controller_managed')
+
+
+def fleet_controller_managed() -> NoReturn:
+    """Run the fleet controller as a lifecycle node (``fleet_controller_managed``)."""
+    _run('fleet_controller_managed')
+
+
+def unicycle_sim_managed() -> NoReturn:
+    """Run the simulator as a lifecycle node (``unicycle_sim_managed``)."""
+    _run('unicycle_sim_managed')
+
+
+def supervisor_managed() -> NoReturn:
+    """Run the supervisor as a lifecycle node (``supervisor_managed``)."""
+    _run('supervisor_managed')

@@ -259,18 +259,28 @@ class LogicNode(Node):
         run on the node's clock, or with ``steady`` on the steady clock, ``rate_scale`` times
         faster than their periods.
         """
-        inlets, outlets = inlets or {}, outlets or {}
+        self.wire_outputs(outlets)
+        self.wire_inputs(inlets, steady, rate_scale)
+
+    def wire_outputs(self, outlets: Optional[Mapping[str, Callable[[Any], None]]] = None) -> None:
+        """Create the publishers, services and diagnostics of :meth:`wire` (managed: configure)."""
+        outlets = outlets or {}
         for topic in self.logic.publications():
             self._outlets[topic] = outlets.get(topic) or self.publisher(topic)
-        for topic, handler in self.logic.subscriptions().items():
-            self.subscribe(topic, handler, inlets.get(topic))
         for name, service in self.logic.services().items():
             self.serve(name, service)
+        self.wire_diagnostics()
+
+    def wire_inputs(self, inlets: Optional[Mapping[str, Callable[[Any], None]]] = None,
+                    steady: bool = False, rate_scale: float = 1.0) -> None:
+        """Create the subscriptions and timers of :meth:`wire`; publish ``start()``."""
+        inlets = inlets or {}
+        for topic, handler in self.logic.subscriptions().items():
+            self.subscribe(topic, handler, inlets.get(topic))
         if steady:
             self._timer_clock = Clock(clock_type=ClockType.STEADY_TIME)
         self._rate_scale = rate_scale
         self.restart_timers()
-        self.wire_diagnostics()
         if self.use_sim_time and hasattr(self.logic, 'waiting'):
             self.wait_timer = steady_timer(self, WAITING_PERIOD, self.wait_callback)
         self.send(self.logic.start())

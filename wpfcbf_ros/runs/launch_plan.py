@@ -27,7 +27,7 @@ source after it (:func:`described`): its robots, initial poses and per-robot ove
 the file's, and the plan reads the robots from the result as from any file.
 """
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 import sys
 from typing import Any, Dict, List, Optional
@@ -39,13 +39,15 @@ from wpfcbf_ros.params.fleet_description import FleetDescription
 from wpfcbf_ros.params.schema import SIMULATOR
 from wpfcbf_ros.params.yaml_file import merge_sources, node_overrides, ParameterFile
 
-__all__ = ['CONTROLLERS', 'SIMULATOR_FQN', 'SUPERVISOR_FQN', 'NodeLaunch', 'controller_values',
-           'described', 'fleet_nodes']
+__all__ = ['CONTROLLERS', 'MANAGED_SUFFIX', 'SIMULATOR_FQN', 'SUPERVISOR_FQN', 'NodeLaunch',
+           'controller_values', 'described', 'fleet_nodes', 'managed_nodes']
 
 SIMULATOR_FQN = '/unicycle_sim'
 SUPERVISOR_FQN = '/supervisor'
 #: The two deployments of the controllers: a process per robot, or one for the fleet.
 CONTROLLERS = ('per_robot', 'fleet')
+#: What names the lifecycle (managed) twin of an executable: ``controller_managed``.
+MANAGED_SUFFIX = '_managed'
 
 
 @dataclass(frozen=True)
@@ -57,6 +59,8 @@ class NodeLaunch:
     namespace: str
     #: Values given to this node over the parameter file (a launch_ros dict parameter).
     values: Dict[str, Any]
+    #: Whether the node is a lifecycle node (``executable`` is then a ``*_managed`` one).
+    managed: bool = False
 
     @property
     def fqn(self) -> str:
@@ -131,7 +135,7 @@ def described(blocks: ParameterFile, description: Optional[FleetDescription],
 def fleet_nodes(blocks: ParameterFile, source: str, robots: Optional[int] = None,
                 shutdown_on_converged: Optional[bool] = None,
                 use_sim_time: bool = True, controllers: str = 'per_robot',
-                simulator: bool = True) -> List[NodeLaunch]:
+                simulator: bool = True, managed: bool = False) -> List[NodeLaunch]:
     """
     Return the simulator, the controllers and the supervisor of a fleet file.
 
@@ -142,6 +146,8 @@ def fleet_nodes(blocks: ParameterFile, source: str, robots: Optional[int] = None
     each those values). Controllers and supervisor run on the simulator's ``/clock`` when
     ``use_sim_time``. Without ``simulator`` there is no simulator node: the robots are real,
     their odometry comes from their bases (the simulator's parameters still name them).
+    With ``managed`` every node is the lifecycle node of its executable's ``*_managed``
+    twin (:func:`managed_nodes`).
 
     Raises
     ------
@@ -174,8 +180,15 @@ def fleet_nodes(blocks: ParameterFile, source: str, robots: Optional[int] = None
                               controller_values(name, names, use_sim_time)) for name in names]
     sim_node = [NodeLaunch('unicycle_sim', 'unicycle_sim', '',
                            {'robots': names, 'initial_poses': poses})] if simulator else []
-    return [
+    nodes = [
         *sim_node,
         *control,
         NodeLaunch('supervisor', 'supervisor', '', supervisor),
     ]
+    return managed_nodes(nodes) if managed else nodes
+
+
+def managed_nodes(nodes: List[NodeLaunch]) -> List[NodeLaunch]:
+    """Return ``nodes`` as lifecycle nodes: each run by its executable's ``*_managed`` twin."""
+    return [replace(node, executable=f'{node.executable}{MANAGED_SUFFIX}', managed=True)
+            for node in nodes]
