@@ -32,7 +32,8 @@ from rclpy.exceptions import ParameterException
 from rclpy.parameter import Parameter
 
 from wpfcbf_ros.nodes.controller import ControllerLogic
-from wpfcbf_ros.nodes.topics import cmd_vel_nominal_topic, cmd_vel_topic, parameter_topic
+from wpfcbf_ros.nodes.topics import (cmd_vel_nominal_topic, cmd_vel_topic, parameter_topic,
+                                     route)
 from wpfcbf_ros.params.schema import CONTROLLER
 from wpfcbf_ros.ros.shell import EndpointTypeCheck, LogicNode, run, steady_timer
 
@@ -57,10 +58,10 @@ class ControllerNode(LogicNode):
         self.type_checks = [EndpointTypeCheck(
             self, self.endpoints[cmd_vel_topic(robot)].topic_name, twist, 'subscriptions',
             'set cmd_vel_stamped the same on the controller and the robot or simulator')]
-        nominal = cmd_vel_nominal_topic(robot)
-        if nominal in self.endpoints:
+        if self.logic.view.mode == 'filter':   # its subscription may come later (managed)
+            nominal = self.resolve_topic_name(self.ros_name(route(cmd_vel_nominal_topic(robot))))
             self.type_checks.append(EndpointTypeCheck(
-                self, self.endpoints[nominal].topic_name, twist, 'publishers',
+                self, nominal, twist, 'publishers',
                 'the nominal command takes the type of cmd_vel: set cmd_vel_stamped to match '
                 'the planner or teleop'))
         self.check_timer = steady_timer(self, 1.0, self.check_types)
