@@ -21,6 +21,8 @@ Each test calls ``<node>/change_state`` and ``<node>/get_state`` with rclpy serv
 
 import time
 
+import pytest
+
 from ros_support import added, require_rclpy, spin_until
 
 rclpy = require_rclpy()
@@ -235,43 +237,31 @@ def test_a_fleet_controller_without_robots_fails_to_configure(executor, capfd):
     assert 'invalid parameters: robots' in capfd.readouterr().err
 
 
-def test_a_managed_simulator_publishes_odometry_only_while_active(executor):
-    added(executor, ManagedUnicycleSimNode(parameter_overrides=[
+@pytest.mark.parametrize('make, fqn, topic, kind, count', [
+    (lambda: ManagedUnicycleSimNode(parameter_overrides=[
         Parameter('robots', value=['robot_1']),
-        Parameter('initial_poses', value=[0.5, 0.3, 1.0])]))
+        Parameter('initial_poses', value=[0.5, 0.3, 1.0])]),
+     '/unicycle_sim', '/robot_1/odom', Odometry, 5),
+    (lambda: ManagedSupervisorNode(parameter_overrides=[Parameter('robots', value=ROBOTS)]),
+     '/supervisor', '/fleet/status', DiagnosticStatus, 3),
+], ids=['simulator odometry', 'supervisor fleet status'])
+def test_a_managed_simulator_and_supervisor_publish_only_while_active(executor, make, fqn, topic,
+                                                                     kind, count):
+    added(executor, make())
     helper = added(executor, rclpy.create_node('helper'))
-    lifecycle = Lifecycle(executor, helper, '/unicycle_sim')
-    odometry: list = []
-    helper.create_subscription(Odometry, '/robot_1/odom', odometry.append, 10)
+    lifecycle = Lifecycle(executor, helper, fqn)
+    heard: list = []
+    helper.create_subscription(kind, topic, heard.append, 10)
     assert lifecycle.change(Transition.TRANSITION_CONFIGURE)
     spin_for(executor, 1.0)
-    assert odometry == []
+    assert heard == []
     assert lifecycle.change(Transition.TRANSITION_ACTIVATE)
-    assert spin_until(executor, lambda: len(odometry) > 5)
+    assert spin_until(executor, lambda: len(heard) > count)
     assert lifecycle.change(Transition.TRANSITION_DEACTIVATE)
     spin_for(executor, 0.3)
-    heard = len(odometry)
+    before = len(heard)
     spin_for(executor, 1.0)
-    assert len(odometry) == heard
-
-
-def test_a_managed_supervisor_reports_the_fleet_only_while_active(executor):
-    added(executor, ManagedSupervisorNode(parameter_overrides=[
-        Parameter('robots', value=ROBOTS)]))
-    helper = added(executor, rclpy.create_node('helper'))
-    lifecycle = Lifecycle(executor, helper, '/supervisor')
-    statuses: list = []
-    helper.create_subscription(DiagnosticStatus, '/fleet/status', statuses.append, 10)
-    assert lifecycle.change(Transition.TRANSITION_CONFIGURE)
-    spin_for(executor, 1.0)
-    assert statuses == []
-    assert lifecycle.change(Transition.TRANSITION_ACTIVATE)
-    assert spin_until(executor, lambda: len(statuses) > 3)
-    assert lifecycle.change(Transition.TRANSITION_DEACTIVATE)
-    spin_for(executor, 0.3)
-    heard = len(statuses)
-    spin_for(executor, 1.0)
-    assert len(statuses) == heard
+    assert len(heard) == before
 
 
 def test_a_transition_that_raises_leaves_the_controller_unconfigured_and_reusable(

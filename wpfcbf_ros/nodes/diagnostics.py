@@ -104,6 +104,17 @@ class Findings:
         self.level = max(self.level, level)
         self.problems.append(text)
 
+    def rejections(self, fresh: Mapping[str, int], total: int) -> List[Tuple[str, str]]:
+        """
+        Note the inputs rejected since the last report (WARN); return their key-values.
+
+        ``fresh``: by reason, since the last report; ``total``: every input rejected so far.
+        """
+        if fresh:
+            self.add(WARN, _rejections_text(fresh))
+        return [('rejected_since_last_report', str(sum(fresh.values()))),
+                ('rejected_inputs', str(total))]
+
     def record(self, name: str, ok_message: str, hardware_id: str,
                values: Sequence[Tuple[str, str]]) -> DiagnosticRecord:
         """Return the status: the problems, worst first, or ``ok_message`` when none."""
@@ -177,8 +188,7 @@ def controller_record(fqn: str, robot: str, *, odometry_age: Optional[float],
         found.add(WARN, f'QP relaxed: {step.qp_status}')
     if stale:
         found.add(WARN, f'stale neighbours: {" ".join(stale)}')
-    if fresh_rejections:
-        found.add(WARN, _rejections_text(fresh_rejections))
+    rejected = found.rejections(fresh_rejections, rejected_total)
     missing = [n for n in neighbours if n not in heard]
     values = [
         ('robot', robot),
@@ -191,8 +201,7 @@ def controller_record(fqn: str, robot: str, *, odometry_age: Optional[float],
         ('neighbours_heard', f'{len(heard)}/{len(neighbours)}'),
         ('neighbours_not_heard', ' '.join(missing)),
         ('stale_neighbours', ' '.join(stale)),
-        ('rejected_since_last_report', str(sum(fresh_rejections.values()))),
-        ('rejected_inputs', str(rejected_total)),
+        *rejected,
     ]
     ok = f'{step.qp_status}, stage {step.stage}' if step else 'running'
     return found.record(status_name(fqn, 'control'), ok, robot, values)
@@ -222,8 +231,7 @@ def simulator_record(fqn: str, *, sim_time: float, clock_advanced: bool,
         found.add(WARN, f'no command yet for {len(silent)} of {len(robots)} robots')
     if timed_out:
         found.add(WARN, f'commands timed out: {" ".join(timed_out)}')
-    if fresh_rejections:
-        found.add(WARN, _rejections_text(fresh_rejections))
+    rejected = found.rejections(fresh_rejections, rejected_total)
     values = [
         ('sim_time', f'{sim_time:.3f}'),
         ('clock_running', str(clock_advanced).lower()),
@@ -231,8 +239,7 @@ def simulator_record(fqn: str, *, sim_time: float, clock_advanced: bool,
         ('robots_commanded', f'{len(commanded)}/{len(robots)}'),
         ('timed_out', ' '.join(timed_out)),
         ('min_pair_distance', f'{min_pair_distance:.4f}'),
-        ('rejected_since_last_report', str(sum(fresh_rejections.values()))),
-        ('rejected_inputs', str(rejected_total)),
+        *rejected,
     ]
     return found.record(status_name(fqn, 'simulation'), f'running, t = {sim_time:.1f} s', '',
                         values)
@@ -256,8 +263,7 @@ def supervisor_record(fqn: str, *, robots: Sequence[str], heard: Sequence[str],
         found.add(WARN, f'no status yet from {len(silent)} of {len(robots)} robots')
     if stalled:
         found.add(WARN, f'stalled: {" ".join(stalled)}')
-    if fresh_rejections:
-        found.add(WARN, _rejections_text(fresh_rejections))
+    rejected = found.rejections(fresh_rejections, rejected_total)
     counts = Counter(stage for _, stage in stages)
     values = [
         ('robots', str(len(robots))),
@@ -271,8 +277,7 @@ def supervisor_record(fqn: str, *, robots: Sequence[str], heard: Sequence[str],
         admitted, started = admission
         values += [('admission_started', str(started).lower()),
                    ('admitted', f'{admitted}/{len(robots)}')]
-    values += [('rejected_since_last_report', str(sum(fresh_rejections.values()))),
-               ('rejected_inputs', str(rejected_total))]
+    values += rejected
     ok = 'every robot converged' if all_converged else \
         f'{counts.get("converged", 0)} of {len(robots)} robots converged'
     return found.record(status_name(fqn, 'algorithm 1'), ok, '', values)
@@ -324,7 +329,10 @@ RULES: Dict[str, Tuple[Tuple[int, str], ...]] = {
         (ERROR, 'the last step stopped the robot (no rung of the QP ladder feasible, a lost '
                 'neighbour with `neighbour_timeout_action: stop`, waiting for `/clock`)'),
         (WARN, 'the last step relaxed the QP (`fcbf_relaxed`, `safety_relaxed`)'),
+        (WARN, '`mode: filter`: no nominal command yet, or one older than '
+               '`filter.nominal_timeout` (a zero command, not an error)'),
         (WARN, "a neighbour's pose is stale"),
+        (OK, 'disabled through `~/enable` (a zero command on purpose); the message says so'),
         (WARN, 'inputs were rejected since the previous report'),
     ),
     'unicycle_sim': (

@@ -363,14 +363,6 @@ class ManagedFleetControllerNode(ManagedNode, FleetControllerNode):
         return [p for member in self.logic.members.values()
                 for p in member.idle(now, INACTIVE_REASON)]
 
-    def on_error(self, state: LifecycleState) -> TransitionCallbackReturn:
-        """After a transition raised: destroy all it and configure made; unconfigured again."""
-        self.get_logger().error(f'an error in a transition from {state.label}: the node is '
-                                'unconfigured again')
-        self.active = False
-        self.unconfigure(created_since(self, self._constructed))
-        return super().on_error(state)
-
     def start_inputs(self) -> None:
         """Start the fleet's timer and every robot's subscriptions."""
         super().start_inputs()
