@@ -17,10 +17,12 @@ The executor a node spins in, as its ``executor`` parameter asks.
 
 ``events`` is rclpy's EventsExecutor (``rclpy.experimental``): callbacks are dispatched from C++
 as the middleware reports them, instead of a wait set that rclpy's
-``SingleThreadedExecutor`` rebuilds in Python on every wake-up. On two cores with the
-eight-process fleet that cut the median latency of a command from about 12 ms to under 1 ms
-(README, *The real nodes*). Jazzy has it since rclpy 7.1.4 (the backport of ros2/rclpy#1391);
-with an older rclpy, ``events`` falls back to ``single_threaded`` and says so once.
+``SingleThreadedExecutor`` rebuilds in Python on every wake-up: with twenty subscriptions a
+message costs about a third of the CPU. Jazzy has it since rclpy 7.1.4
+(the backport of ros2/rclpy#1391); with an older rclpy, ``events`` falls back to
+``single_threaded`` and says so once. The nodes call its ``spin_once`` only: with the Jazzy
+wheels, its ``spin()`` and ``spin_until_future_complete`` did not return when a callback
+completed the future or shut the context down, and kept a core busy.
 """
 
 import importlib
