@@ -190,6 +190,8 @@ def test_without_the_simulator_every_node_is_on_wall_time(three, controllers):
 
 
 def _launch_module(name: str):
+    from ros_support import require_launch  # noqa: PLC0415
+    require_launch()                 # the launch files import launch, which comes with ROS 2
     spec = importlib.util.spec_from_file_location(name, ROOT / 'launch' / f'{name}.launch.py')
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
@@ -197,8 +199,6 @@ def _launch_module(name: str):
 
 
 def _launched(function, **arguments):
-    from ros_support import require_launch  # noqa: PLC0415
-    require_launch()
     from launch import LaunchContext  # noqa: PLC0415
     context = LaunchContext()
     context.launch_configurations.update(arguments)
