@@ -208,9 +208,10 @@ class LogicNode(Node):
     The constructor declares the parameters of ``schema``, builds the logic from their values
     (:func:`build_logic`), sets its loggers (``log``: warnings, ``info``: information) and routes
     parameter changes through the logic's ``set_parameters``. :meth:`wire` then creates a
-    publisher per topic of ``publications()``, a subscription per topic of ``subscriptions()``,
-    a service per entry of ``services()`` and a timer per entry of ``timers()``, in that order,
-    and publishes what ``start()`` returns.
+    publisher per topic of ``publications()``, a service per entry of ``services()`` and the
+    ``/diagnostics`` publisher and timer (:meth:`wire_outputs`), then a subscription per topic
+    of ``subscriptions()`` and a timer per entry of ``timers()`` (:meth:`wire_inputs`), in that
+    order, and publishes what ``start()`` returns.
 
     A robot's own topics are named relative to its node (``odom``, ``~/parameter_requests``:
     the table's ``own_name``), so that ``__ns`` and remapping place them; the others in full. A
@@ -252,7 +253,7 @@ class LogicNode(Node):
              outlets: Optional[Mapping[str, Callable[[Any], None]]] = None,
              steady: bool = False, rate_scale: float = 1.0) -> None:
         """
-        Create the logic's publishers, subscriptions and timers; publish its ``start()``.
+        Create the logic's outputs, then its inputs (see the class); publish its ``start()``.
 
         ``inlets`` take a topic's rclpy messages instead of the logic's handler, ``outlets``
         take the logic's messages on a topic instead of a publisher (none is created). Timers
