@@ -30,7 +30,7 @@ from wpfcbf_ros.control.rows import virtual_point_speed
 from wpfcbf_ros.errors import ParameterError
 from wpfcbf_ros.nodes.diagnostics import controller_record, ControllerStep, DiagnosticRecord
 from wpfcbf_ros.fleet.admission import virtual_points
-from wpfcbf_ros.nodes.logic import (Handler, NodeLogic, Publication, QUATERNION_TOLERANCE,
+from wpfcbf_ros.nodes.logic import (Handler, NodeLogic, odometry_problem, Publication,
                                     Service, SET_BOOL, SetResult)
 from wpfcbf_ros.nodes.messages import (Admission, ControllerStatus, Odometry, ParameterChange,
                                        SetBoolRequest, SetBoolResponse, Velocity)
@@ -41,8 +41,7 @@ from wpfcbf_ros.params.schema import CONTROLLER
 from wpfcbf_ros.params.validate import validate_parameters
 from wpfcbf_ros.params.views import ControllerParameters
 
-__all__ = ['DISABLED', 'STALE_PERIODS', 'TRIGGER_SLACK', 'ControllerLogic', 'Pose', 'StepInputs',
-           'odometry_problem']
+__all__ = ['DISABLED', 'STALE_PERIODS', 'TRIGGER_SLACK', 'ControllerLogic', 'Pose', 'StepInputs']
 
 #: The stop reason of a disabled controller (``~/enable`` false).
 DISABLED = 'disabled (~/enable)'
@@ -59,25 +58,6 @@ STALE_PERIODS = 2.0
 
 #: A pose (x, y, phi) of a robot centre (m, rad).
 Pose = Tuple[float, float, float]
-
-
-def odometry_problem(msg: Odometry) -> Optional[str]:
-    """
-    Return what makes an odometry message unusable by any controller, or None.
-
-    A non-finite stamp or pose, or a pose read from a zero or non-unit quaternion. What else a
-    controller rejects (a stamp in the future, out of order) depends on the controller.
-    """
-    norm = msg.quaternion_norm
-    # one sum is finite exactly when its terms are, but for sums beyond the float range
-    if not math.isfinite(msg.stamp + msg.x + msg.y + msg.phi + norm) and \
-            not all(math.isfinite(v) for v in (msg.stamp, msg.x, msg.y, msg.phi, norm)):
-        return 'non-finite odometry'
-    if norm == 0.0:
-        return 'zero quaternion'
-    if abs(norm * norm - 1.0) > QUATERNION_TOLERANCE:
-        return 'non-unit quaternion'
-    return None
 
 
 @dataclass(frozen=True)

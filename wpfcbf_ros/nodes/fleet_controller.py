@@ -58,10 +58,9 @@ import numpy as np
 from wpfcbf_ros.control.controller import ControlResult
 from wpfcbf_ros.control.rows import FAMILIES
 from wpfcbf_ros.fleet.batch import FleetController, FleetResult
-from wpfcbf_ros.nodes.controller import (ControllerLogic, odometry_problem, Pose, StepInputs,
-                                         TRIGGER_SLACK)
+from wpfcbf_ros.nodes.controller import ControllerLogic, Pose, StepInputs, TRIGGER_SLACK
 from wpfcbf_ros.nodes.diagnostics import DiagnosticRecord
-from wpfcbf_ros.nodes.logic import Handler, NodeLogic, Publication, Service
+from wpfcbf_ros.nodes.logic import Handler, NodeLogic, odometry_problem, Publication, Service
 from wpfcbf_ros.nodes.messages import Odometry, ParameterChange
 from wpfcbf_ros.nodes.topics import (admission_topic, CMD_VEL, cmd_vel_nominal_topic,
                                      odom_topic, parameter_topic, route)

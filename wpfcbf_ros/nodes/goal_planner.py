@@ -26,7 +26,7 @@ from typing import Any, Dict, List, Mapping, Optional, Tuple
 
 from wpfcbf_ros.core.angles import wrap_angle
 from wpfcbf_ros.errors import ParameterError
-from wpfcbf_ros.nodes.logic import Handler, NodeLogic, Publication, SetResult
+from wpfcbf_ros.nodes.logic import Handler, NodeLogic, odometry_problem, Publication, SetResult
 from wpfcbf_ros.nodes.messages import Odometry, Velocity
 from wpfcbf_ros.nodes.topics import cmd_vel_nominal_topic, odom_topic
 from wpfcbf_ros.params.schema import GOAL_PLANNER
@@ -92,8 +92,9 @@ class GoalPlannerLogic(NodeLogic):
 
     def odom_callback(self, msg: Odometry, now: float) -> List[Publication]:
         """Store the robot's pose."""
-        if not all(math.isfinite(v) for v in (msg.x, msg.y, msg.phi)):
-            self.reject('non-finite odometry')
+        problem = odometry_problem(msg)
+        if problem:
+            self.reject(problem)
             return []
         self.pose = (msg.x, msg.y, msg.phi)
         return []

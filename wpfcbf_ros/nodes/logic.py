@@ -33,12 +33,14 @@ shell and the in-process bus serve them; the Cyclone DDS transport does not.
 import abc
 from collections import Counter
 from dataclasses import dataclass
-from typing import Any, Callable, Dict, List, Mapping, Tuple
+import math
+from typing import Any, Callable, Dict, List, Mapping, Optional, Tuple
 
 from wpfcbf_ros.nodes.diagnostics import new_rejections
+from wpfcbf_ros.nodes.messages import Odometry
 
 __all__ = ['QUATERNION_TOLERANCE', 'SET_BOOL', 'Handler', 'NodeLogic', 'Publication', 'Service',
-           'ServiceHandler', 'SetResult', 'undecodable']
+           'ServiceHandler', 'SetResult', 'odometry_problem', 'undecodable']
 
 Publication = Tuple[str, Any]
 Handler = Callable[..., List[Publication]]
@@ -57,6 +59,26 @@ class Service:
     ros_type: str
     request: type
     handler: ServiceHandler
+
+
+def odometry_problem(msg: Odometry) -> Optional[str]:
+    """
+    Return what makes an odometry message unusable by any node that takes it, or None.
+
+    A non-finite stamp or pose, or a pose read from a zero or non-unit quaternion. What else a
+    controller rejects (a stamp in the future, out of order) depends on the controller.
+    """
+    norm = msg.quaternion_norm
+    # one sum is finite exactly when its terms are, but for sums beyond the float range
+    if not math.isfinite(msg.stamp + msg.x + msg.y + msg.phi + norm) and \
+            not all(math.isfinite(v) for v in (msg.stamp, msg.x, msg.y, msg.phi, norm)):
+        return 'non-finite odometry'
+    if norm == 0.0:
+        return 'zero quaternion'
+    if abs(norm * norm - 1.0) > QUATERNION_TOLERANCE:
+        return 'non-unit quaternion'
+    return None
+
 
 
 def _ignore(text: str) -> None:
