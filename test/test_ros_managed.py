@@ -245,8 +245,8 @@ def test_a_fleet_controller_without_robots_fails_to_configure(executor, capfd):
     (lambda: ManagedSupervisorNode(parameter_overrides=[Parameter('robots', value=ROBOTS)]),
      '/supervisor', '/fleet/status', DiagnosticStatus, 3),
 ], ids=['simulator odometry', 'supervisor fleet status'])
-def test_a_managed_simulator_and_supervisor_publish_only_while_active(executor, make, fqn, topic,
-                                                                     kind, count):
+def test_a_managed_simulator_and_supervisor_publish_only_while_active(
+        executor, make, fqn, topic, kind, count):
     added(executor, make())
     helper = added(executor, rclpy.create_node('helper'))
     lifecycle = Lifecycle(executor, helper, fqn)

@@ -80,7 +80,6 @@ def odometry_problem(msg: Odometry) -> Optional[str]:
     return None
 
 
-
 def _ignore(text: str) -> None:
     """Drop a log line (no transport attached)."""
 
