@@ -263,20 +263,25 @@ def _twist(library: MessageLibrary, cmd: Velocity, robot: str, stamped: bool) ->
     return msg
 
 
+def _status_message(library: MessageLibrary, level: int, name: str, message: str,
+                    pairs: Sequence[Tuple[str, str]], hardware_id: str = '') -> Any:
+    """Return a diagnostic_msgs/DiagnosticStatus with its key-values."""
+    msg = library.new(DIAGNOSTIC_TYPE)
+    msg.level = library.byte(level)
+    msg.name, msg.message, msg.hardware_id = name, message, hardware_id
+    values = []
+    for key, value in pairs:
+        kv = library.new('diagnostic_msgs/msg/KeyValue')
+        kv.key, kv.value = key, value
+        values.append(kv)
+    msg.values = values
+    return msg
+
+
 def _diagnostic(to_diagnostic: Callable[[Any], Diagnostic]) -> Callable[..., Any]:
     def encode(library: MessageLibrary, message: Any, robot: str, stamped: bool) -> Any:
         d = to_diagnostic(message)
-        msg = library.new(DIAGNOSTIC_TYPE)
-        msg.level = library.byte(d.level)
-        msg.name = d.name
-        msg.message = d.message
-        values = []
-        for key, value in d.pairs:
-            kv = library.new('diagnostic_msgs/msg/KeyValue')
-            kv.key, kv.value = key, value
-            values.append(kv)
-        msg.values = values
-        return msg
+        return _status_message(library, d.level, d.name, d.message, d.pairs)
     return encode
 
 
@@ -284,20 +289,8 @@ def _diagnostic_array(library: MessageLibrary, report: DiagnosticReport, robot: 
                       stamped: bool) -> Any:
     msg = library.new(DIAGNOSTIC_ARRAY_TYPE)
     set_stamp(msg.header.stamp, report.stamp)
-    statuses = []
-    for record in report.statuses:
-        status = library.new(DIAGNOSTIC_TYPE)
-        status.level = library.byte(record.level)
-        status.name, status.message = record.name, record.message
-        status.hardware_id = record.hardware_id
-        values = []
-        for key, value in record.values:
-            kv = library.new('diagnostic_msgs/msg/KeyValue')
-            kv.key, kv.value = key, value
-            values.append(kv)
-        status.values = values
-        statuses.append(status)
-    msg.status = statuses
+    msg.status = [_status_message(library, r.level, r.name, r.message, r.values, r.hardware_id)
+                  for r in report.statuses]
     return msg
 
 
