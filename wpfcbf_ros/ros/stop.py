@@ -13,7 +13,7 @@
 # limitations under the License.
 
 """
-SIGINT and SIGTERM as a request to stop, for the rclpy shells; exit code 0 in every case.
+SIGINT and SIGTERM as a request to stop, for the rclpy shells; exit code 0 unless the stop hangs.
 
 Installed before rclpy is imported, by the entry points. What a signal does depends on when it
 comes:
@@ -27,6 +27,10 @@ comes:
   between two waits of the executor: the node then stops at a point of its own choosing, is
   destroyed, and rclpy is shut down after it, so that no callback runs on a context already shut
   down (rclpy's own handlers shut the context down at once, in the middle of whatever runs).
+- **Stuck**: a node that has not ended :data:`STOP_DEADLINE` s after the first signal writes
+  the tracebacks of all its threads to stderr (``faulthandler``, which needs neither the main
+  thread nor the GIL) and exits with code 1: a stop that hangs in the middleware says where,
+  before ``ros2 launch`` kills the node with SIGKILL (15 s after its SIGINT) and exit code -9.
 
 When the process ends, whatever ended it, both signals are ignored: the interpreter's
 finalisation puts back the default handlers, which would kill a process that is already on its
@@ -35,9 +39,14 @@ get one while it shuts down: a double Ctrl-C, launch_testing's shutdown, a CI jo
 """
 
 import atexit
+import faulthandler
 import signal
 
-__all__ = ['StopRequested', 'ignore', 'install', 'requested', 'running']
+__all__ = ['STOP_DEADLINE', 'StopRequested', 'ignore', 'install', 'requested', 'running']
+
+#: How long a node may take to end after SIGINT or SIGTERM before it reports where it is stuck
+#: and exits with code 1 (s): well above a clean stop, below ros2 launch's SIGKILL.
+STOP_DEADLINE = 10.0
 
 _state = {'installed': False, 'requested': False, 'starting': True}
 
@@ -47,6 +56,8 @@ class StopRequested(BaseException):
 
 
 def _handler(signum: int, frame: object) -> None:
+    if not _state['requested']:
+        faulthandler.dump_traceback_later(STOP_DEADLINE, exit=True)
     _state['requested'] = True
     if _state['starting']:
         _state['starting'] = False      # once: the clean-up that follows runs undisturbed
