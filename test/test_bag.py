@@ -43,7 +43,8 @@ PER_ROBOT = ('odom', 'cmd_vel', 'fcbf_status', 'controller/parameter_requests')
 FLEET_TOPICS = {'/fleet/status': 'diagnostic_msgs/msg/DiagnosticStatus',
                 '/fleet/events': 'diagnostic_msgs/msg/DiagnosticStatus',
                 '/clock': 'rosgraph_msgs/msg/Clock',
-                '/fleet/markers': 'visualization_msgs/msg/MarkerArray'}
+                '/fleet/markers': 'visualization_msgs/msg/MarkerArray',
+                '/fleet/poses': 'geometry_msgs/msg/PoseArray'}
 
 
 @pytest.fixture(scope='module')
@@ -207,7 +208,8 @@ def test_rclpy_deserialises_every_message_of_the_bag_to_the_same_content(case_st
             seen.add(connection.msgtype)
     assert seen == {'nav_msgs/msg/Odometry', 'geometry_msgs/msg/Twist',
                     'diagnostic_msgs/msg/DiagnosticStatus', 'rcl_interfaces/msg/ParameterEvent',
-                    'rosgraph_msgs/msg/Clock', 'visualization_msgs/msg/MarkerArray'}
+                    'rosgraph_msgs/msg/Clock', 'visualization_msgs/msg/MarkerArray',
+                    'geometry_msgs/msg/PoseArray'}
 
 
 def test_the_bag_records_what_the_nodes_declare_they_publish():
@@ -229,7 +231,7 @@ def test_a_coordinated_entry_bag_holds_its_admissions(tmp_path):
     writer.close()
     with rosbag2.Reader(tmp_path / 'bag') as reader:
         counts = {c.topic: c.msgcount for c in reader.connections}
-    assert len(counts) == 28 + len(config.robots)
+    assert len(counts) == 29 + len(config.robots)
     for robot in config.robots:
         assert counts[f'/{robot}/admission'] > 0
     _, messages = read_bag(tmp_path / 'bag')

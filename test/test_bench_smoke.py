@@ -30,7 +30,8 @@ pytest.importorskip('cvxopt', reason='cvxopt runs the centralised baseline (benc
 @pytest.mark.slow
 def test_benchmark_suite_runs_and_writes_bench_json(tmp_path):
     result = run_suite(quick=True, out=tmp_path, per_robot_calls=5, fleet_sizes=(6, 30),
-                       baseline_sizes=(6,), node_runs=(('per_robot', 6),),
+                       baseline_sizes=(6,),
+                       node_runs=(('per_robot', 6), ('per_robot', 6, 'fleet_poses')),
                        node_seconds=2.0, campaign_size=(2, 3.0))
     written = json.loads((tmp_path / 'bench.json').read_text())
     assert written == json.loads(json.dumps(result))
@@ -64,7 +65,12 @@ def test_benchmark_suite_runs_and_writes_bench_json(tmp_path):
         assert node['controller_cpu_per_command_ms'] > 0 and node['controller_peak_rss_mib'] > 0
         assert node['odometry_per_s'] > 0 and node['others_busy_cores'] >= 0
         assert 'node_cpu_per_command_ms_per_robot_at_6' in written['goals']
-        assert page.count('\n| `per_robot` | 6 | 8 | ') == 1
+        assert page.count('\n| `per_robot` | `odometry` | 6 | 8 | ') == 1
+        poses = written['nodes'][1]          # neighbours from /fleet/poses, under real rclpy
+        assert (poses['pose_source'], node['pose_source']) == ('fleet_poses', 'odometry')
+        assert poses['samples'] > 0 and poses['commands_per_s_slowest'] > 0
+        assert 'node_cpu_per_command_ms_per_robot_fleet_poses_at_6' in written['goals']
+        assert page.count('\n| `per_robot` | `fleet_poses` | 6 | 8 | ') == 1
         assert 'rclpy nodes' in format_table(result)
     else:
         assert written['nodes'] == {'skipped': 'rclpy is not installed'}

@@ -116,9 +116,10 @@ def assert_same(a, b):
                     assert fields_b[name] == value, (topic, t_a, name)
 
 
+@pytest.mark.parametrize('poses', ['odometry', 'fleet_poses'])
 @pytest.mark.parametrize('trigger', ['timer', 'odometry'])
-def test_the_case_study_is_the_same_with_one_fleet_controller(trigger):
-    overrides = {'qp.solver': 'exact', 'control.trigger': trigger}
+def test_the_case_study_is_the_same_with_one_fleet_controller(trigger, poses):
+    overrides = {'qp.solver': 'exact', 'control.trigger': trigger, 'pose_source': poses}
     per_robot, _ = run(CONFIG / 'case_study.yaml', False, 8.0, **overrides)
     fleet, (node,) = run(CONFIG / 'case_study.yaml', True, 8.0, **overrides)
     assert_same(per_robot, fleet)

@@ -12,7 +12,7 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""The raw odometry decoder against rclpy's own serialization and message objects."""
+"""The raw odometry and pose-array decoders against rclpy's serialization and messages."""
 
 import dataclasses
 import math
@@ -21,10 +21,11 @@ from hypothesis import given, settings, strategies as st
 import pytest
 
 from ros_support import require_rclpy
-from wpfcbf_ros.nodes.odometry_cdr import read_odometry_cdr
-from wpfcbf_ros.nodes.wire import read_odometry
+from wpfcbf_ros.nodes.odometry_cdr import read_fleet_poses_cdr, read_odometry_cdr
+from wpfcbf_ros.nodes.wire import read_odometry, read_pose
 
 require_rclpy()
+from geometry_msgs.msg import Pose, PoseArray  # noqa: E402
 from nav_msgs.msg import Odometry  # noqa: E402
 from rclpy.serialization import serialize_message  # noqa: E402
 
@@ -70,3 +71,42 @@ def test_a_truncated_message_is_refused(cut):
     data = serialize_message(_message('odom', 'robot_1/base_link', 1, 2, (0.1,) * 9))
     with pytest.raises(ValueError):
         read_odometry_cdr(data[:min(cut, len(data) - 1)])
+
+
+def _pose_array(frame, sec, nanosec, poses):
+    msg = PoseArray()
+    msg.header.frame_id = frame
+    msg.header.stamp.sec, msg.header.stamp.nanosec = sec, nanosec
+    for values in poses:
+        pose = Pose()
+        p, q = pose.position, pose.orientation
+        p.x, p.y, p.z, q.x, q.y, q.z, q.w = values
+        msg.poses.append(pose)
+    return msg
+
+
+@settings(max_examples=200, deadline=None)
+@given(frame=frames, sec=st.integers(0, 2 ** 31 - 1), nanosec=st.integers(0, 999_999_999),
+       poses=st.lists(st.tuples(*[floats] * 7), max_size=25))
+def test_the_pose_array_decoder_reads_what_rclpy_serializes(frame, sec, nanosec, poses):
+    msg = _pose_array(frame, sec, nanosec, poses)
+    read = read_fleet_poses_cdr(serialize_message(msg))
+    stamp = sec + 1e-9 * nanosec
+    assert read.stamp == stamp and len(read.poses) == len(poses)
+    for got, pose in zip(read.poses, msg.poses, strict=True):
+        assert _same(got, read_pose(pose, stamp))
+
+
+@given(data=st.binary(max_size=800))
+def test_any_bytes_decode_as_poses_or_raise_value_error(data):
+    try:
+        read_fleet_poses_cdr(data)
+    except ValueError:
+        pass
+
+
+@pytest.mark.parametrize('cut', [0, 3, 4, 11, 20, 40, 100])
+def test_a_truncated_pose_array_is_refused(cut):
+    data = serialize_message(_pose_array('odom', 1, 2, [(0.1,) * 7] * 2))
+    with pytest.raises(ValueError):
+        read_fleet_poses_cdr(data[:min(cut, len(data) - 1)])

@@ -18,7 +18,8 @@ The case study with the fleet controller, in real rclpy processes (``controllers
 The node list is the launch file's with ``controllers='fleet'``: the simulator, one
 ``fleet_controller`` process and the supervisor, which switches each robot's stages through the
 parameter services of ``/<robot>/controller`` in that process. The six robots converge with no
-collision, and every process exits 0.
+collision, and every process exits 0, with the poses from each robot's odometry or from
+``/fleet/poses``.
 """
 
 from pathlib import Path
@@ -37,9 +38,11 @@ TIMEOUT = 150.0
 
 
 @pytest.mark.slow
-def test_the_fleet_controller_drives_the_case_study_to_convergence(tmp_path):
+@pytest.mark.parametrize('poses', ['odometry', 'fleet_poses'])
+def test_the_fleet_controller_drives_the_case_study_to_convergence(tmp_path, poses):
     tree = yaml.safe_load(CONFIG.read_text())
     tree['/**/controller']['ros__parameters']['qp.solver'] = 'exact'   # the batched step
+    tree['/**/controller']['ros__parameters']['pose_source'] = poses
     config = tmp_path / 'case_study.yaml'
     config.write_text(yaml.safe_dump(tree))
     plan = fleet_nodes(load_parameter_file(config), str(config), shutdown_on_converged=True,

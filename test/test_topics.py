@@ -28,11 +28,13 @@ from ros_support import require_rclpy
 from wpfcbf_ros.nodes import topics
 from wpfcbf_ros.nodes.diagnostics import DiagnosticRecord, DiagnosticReport, ERROR, OK
 from wpfcbf_ros.nodes.messages import (Admission, Clock, ControllerStatus, FleetEvents,
-                                       FleetStatus, Marker, MarkerArray, Odometry,
+                                       FleetPoses, FleetStatus, Marker, MarkerArray, Odometry,
                                        ParameterChange, PoseReset, Velocity)
 
 MESSAGES = [
     ('/robot_1/odom', Odometry(12.345678901, 0.78, -0.56, -1.54, 0.12, -0.4)),
+    ('/fleet/poses', FleetPoses(12.5, (Odometry(12.5, 0.78, -0.56, -1.54),
+                                       Odometry(12.5, -0.2, 0.35, 2.9)))),
     ('/robot_2/cmd_vel', Velocity(3.0, 0.15, -1.2)),
     ('/robot_2/cmd_vel_nominal', Velocity(3.0, 0.1, 0.4)),
     ('/robot_1/fcbf_status', ControllerStatus(1.0, 'robot_1', 'stage1', -0.25, 3.5,
@@ -131,18 +133,20 @@ def test_a_stamped_command_carries_its_robot_frame_and_its_time():
     assert (msg.twist.linear.x, msg.twist.angular.z) == (0.1, 0.2)
 
 
-def test_only_odometry_is_read_from_its_serialized_bytes():
-    assert [spec.pattern for spec in topics.TOPICS if spec.decode_cdr] == ['/{robot}/odom']
+def test_only_the_poses_are_read_from_their_serialized_bytes():
+    assert [spec.pattern for spec in topics.TOPICS if spec.decode_cdr] == \
+        ['/{robot}/odom', '/fleet/poses']
     assert topics.route('/robot_1/odom').cdr_decoder() is topics.ODOM.decode_cdr
     assert topics.route('/robot_1/cmd_vel').cdr_decoder(True) is None
 
 
-def test_the_odometry_bytes_decode_to_what_the_message_decodes_to():
+@pytest.mark.parametrize('index', [0, 1])
+def test_the_pose_bytes_decode_to_what_the_message_decodes_to(index):
     require_rclpy()
     from rclpy.serialization import serialize_message  # noqa: PLC0415
 
     from wpfcbf_ros.ros.conversions import from_ros, to_ros  # noqa: PLC0415
-    topic, message = MESSAGES[0]
+    topic, message = MESSAGES[index]
     msg = to_ros(topic, message)
     assert topics.route(topic).cdr_decoder()(serialize_message(msg), 99.0) == \
         from_ros(topic, msg, 99.0)
@@ -156,10 +160,10 @@ WRITTEN += [('/robot_2/cmd_vel', Velocity(1.0, float('nan'), 0.3)),      # sent 
                                                       'solved', 0.0, 0.0, 0.0, 'ü ✓'))]
 
 
-def test_odometry_commands_statuses_and_the_clock_are_written_as_bytes():
+def test_poses_commands_statuses_and_the_clock_are_written_as_bytes():
     assert {spec.pattern for spec in topics.TOPICS if spec.encode_cdr} == {
-        '/{robot}/odom', '/{robot}/cmd_vel', '/{robot}/fcbf_status', '/{robot}/admission',
-        '/clock', '/fleet/events', '/fleet/status'}
+        '/{robot}/odom', '/fleet/poses', '/{robot}/cmd_vel', '/{robot}/fcbf_status',
+        '/{robot}/admission', '/clock', '/fleet/events', '/fleet/status'}
     assert topics.route('/robot_1/cmd_vel').cdr_encoder(True) is None
 
 

@@ -37,27 +37,34 @@ def _g(value: float) -> str:
     return f'{value:.3g}'
 
 
+def _poses(row: Dict[str, Any]) -> str:
+    """Return where a run's controllers took the poses, as the table says it."""
+    return f'`{row.get("pose_source", "odometry")}`'
+
+
 def _nodes_table(nodes: Sequence[Dict[str, Any]], cores: int) -> List[str]:
     """Return the table of the real-node runs: one row per deployment and size."""
     lines = ['The launch file\'s fleet as rclpy processes on loopback, simulator and supervisor '
              'included, on the case study\'s parameters (`rate_hz: 30`, the controllers\' '
              'default `control.trigger: odometry` and `executor: events`): commands per '
-             'second of the slowest robot and the median robot, the latency from an odometry '
-             'message\'s publication to the reception of the next command, the controllers\' '
+             'second of the slowest robot and the median robot, the latency from the '
+             'publication of the pose a controller reads (its odometry, or `/fleet/poses`) to '
+             'the reception of the next command, the controllers\' '
              'CPU per command (all their CPU over all their commands), the largest controller '
              'process\'s peak RSS and the simulator\'s steps per second (30 in real time). The '
-             'last column is the load the rest of the machine put on its cores meanwhile.', '']
-    rows = [[f'`{r["deployment"]}`', str(r['robots']), str(r['processes']),
+             'last column is the load the rest of the machine put on its cores meanwhile. '
+             'Poses: where the controllers take the poses (`pose_source`).', '']
+    rows = [[f'`{r["deployment"]}`', _poses(r), str(r['robots']), str(r['processes']),
              f'{r["commands_per_s_slowest"]:.1f}', f'{r["commands_per_s_median"]:.1f}',
              _g(r['latency_median_ms']), _g(r['latency_p99_ms']),
              _g(r['controller_cpu_per_command_ms']), f'{r["controller_peak_rss_mib"]:.0f}',
              f'{r["odometry_per_s"]:.1f}', f'{r["others_busy_cores"]:.2f} of {cores}']
             for r in nodes]
-    return lines + _table(['deployment', 'robots', 'processes', 'commands/s slowest',
+    return lines + _table(['deployment', 'poses', 'robots', 'processes', 'commands/s slowest',
                            'commands/s median', 'latency median ms', 'p99 ms',
                            'controller CPU ms per command', 'controller RSS MiB',
                            'simulator steps/s', 'other load (cores)'],
-                          rows, [False] + [True] * 10)
+                          rows, [False, False] + [True] * 10)
 
 
 def markdown_report(result: Dict[str, Any], command: str) -> str:

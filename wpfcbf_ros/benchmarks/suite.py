@@ -81,9 +81,12 @@ def _centralised_row(robots: int, calls: int) -> Dict[str, float]:
     return {'robots': robots, 'median_ms': 1e3 * t['median_s'], 'p99_ms': 1e3 * t['p99_s']}
 
 
-#: The real-node runs, (deployment, robots), where rclpy is installed: each with the
-#: controllers' defaults (``control.trigger: odometry``, ``executor: events``).
-NODE_RUNS = (('per_robot', 6), ('per_robot', 20), ('fleet', 6), ('fleet', 20), ('fleet', 50))
+#: The real-node runs, (deployment, robots[, pose_source]), where rclpy is installed: each
+#: with the controllers' defaults (``control.trigger: odometry``, ``executor: events``,
+#: ``pose_source: odometry`` unless the run names another).
+NODE_RUNS = (('per_robot', 6), ('per_robot', 20), ('per_robot', 20, 'fleet_poses'),
+             ('fleet', 6), ('fleet', 20), ('fleet', 20, 'fleet_poses'), ('fleet', 50),
+             ('fleet', 50, 'fleet_poses'))
 
 #: The campaign stage: robots, and (layouts, simulated seconds) for a full and a quick run.
 CAMPAIGN_ROBOTS = 6
@@ -98,10 +101,12 @@ def rclpy_available() -> bool:
     return importlib.util.find_spec('rclpy') is not None
 
 
-def _node_row(deployment: str, robots: int, seconds: float) -> Dict[str, Any]:
+def _node_row(deployment: str, robots: int, seconds: float,
+              pose_source: str = 'odometry') -> Dict[str, Any]:
     """Measure the real rclpy nodes in a fresh process (``wpfcbf_ros.ros.latency_probe``)."""
     command = [sys.executable, '-m', 'wpfcbf_ros.ros.latency_probe', '--deployment', deployment,
-               '--robots', str(robots), '--seconds', str(seconds)]
+               '--robots', str(robots), '--seconds', str(seconds),
+               '--pose-source', pose_source]
     out = subprocess.run(command, check=False, capture_output=True, text=True, timeout=600)
     if out.returncode:
         raise RuntimeError(f'the node benchmark ({deployment}, {robots} robots) failed with '
@@ -118,7 +123,7 @@ def run_suite(quick: bool = False, out: Optional[Path] = None,
               per_robot_calls: Optional[int] = None,
               fleet_sizes: Sequence[int] = (6, 20, 100, 1000, 5000),
               baseline_sizes: Sequence[int] = (6, 20, 100),
-              node_runs: Optional[Sequence[Tuple[str, int]]] = None,
+              node_runs: Optional[Sequence[Tuple[Any, ...]]] = None,
               node_seconds: Optional[float] = None,
               campaign_size: Optional[Tuple[int, float]] = None) -> Dict[str, Any]:
     """
@@ -153,10 +158,11 @@ def run_suite(quick: bool = False, out: Optional[Path] = None,
                  f'centralised cvxopt certificate: {n} robots, {reps} calls')
         central.append(_centralised_row(n, reps))
     nodes: List[Dict[str, Any]] = []
-    for deployment, robots in runs:
+    for deployment, robots, *source in runs:
         progress(total - 2 - len(runs) + len(nodes), total,
-                 f'rclpy nodes: {deployment}, {robots} robots, {seconds:g} s')
-        nodes.append(_node_row(deployment, robots, seconds))
+                 f'rclpy nodes: {deployment}, {robots} robots, {seconds:g} s'
+                 + (f', neighbours from {source[0]}' if source else ''))
+        nodes.append(_node_row(deployment, robots, seconds, *source))
     progress(total - 2, total, f'campaign: {CAMPAIGN_ROBOTS} robots, {layouts} layouts, '
                                f'1 job and {os.cpu_count()}')
     speedup = campaign_speedup(CAMPAIGN_ROBOTS, layouts, duration)
@@ -185,7 +191,8 @@ def run_suite(quick: bool = False, out: Optional[Path] = None,
     result['memory'] = {'peak_rss_mib': {str(r['robots']): r['peak_rss_mib'] for r in fleet}}
     result['nodes'] = nodes if rclpy_available() else {'skipped': 'rclpy is not installed'}
     for row in nodes:
-        at = f'{row["deployment"]}_at_{row["robots"]}'
+        poses = '_fleet_poses' if row.get('pose_source') == 'fleet_poses' else ''
+        at = f'{row["deployment"]}{poses}_at_{row["robots"]}'
         goals[f'node_commands_per_s_slowest_{at}'] = row['commands_per_s_slowest']
         goals[f'node_latency_p99_ms_{at}'] = row['latency_p99_ms']
         goals[f'node_cpu_per_command_ms_{at}'] = row['controller_cpu_per_command_ms']

@@ -35,7 +35,7 @@ import cyclonedds.idl.types as t
 __all__ = ['BY_NAME', 'Clock', 'ColorRGBA', 'CompressedImage', 'DiagnosticArray',
            'DiagnosticStatus', 'Duration',
            'Header', 'KeyValue', 'Marker', 'MarkerArray', 'MeshFile', 'Odometry', 'Parameter',
-           'ParameterEvent', 'ParameterValue', 'Point', 'Pose', 'PoseWithCovariance',
+           'ParameterEvent', 'ParameterValue', 'Point', 'Pose', 'PoseArray', 'PoseWithCovariance',
            'Quaternion', 'Time', 'Twist', 'TwistStamped', 'TwistWithCovariance', 'UVCoordinate',
            'Vector3', 'ros_type_name']
 
@@ -96,6 +96,15 @@ class Pose(IdlStruct, typename='geometry_msgs::msg::dds_::Pose_'):
 
     position: Point = field(default_factory=Point)
     orientation: Quaternion = field(default_factory=Quaternion)
+
+
+@final
+@dataclass
+class PoseArray(IdlStruct, typename='geometry_msgs::msg::dds_::PoseArray_'):
+    """geometry_msgs/msg/PoseArray."""
+
+    header: Header = field(default_factory=Header)
+    poses: t.sequence[Pose] = field(default_factory=list)
 
 
 @final
@@ -316,7 +325,8 @@ class MarkerArray(IdlStruct, typename='visualization_msgs::msg::dds_::MarkerArra
 
 #: Every type defined here, by its ROS name.
 BY_NAME = {ros_type_name(cls): cls for cls in (
-    Time, Header, Point, Quaternion, Pose, PoseWithCovariance, Vector3, Twist, TwistStamped,
+    Time, Header, Point, Quaternion, Pose, PoseArray, PoseWithCovariance, Vector3, Twist,
+    TwistStamped,
     TwistWithCovariance, Odometry, KeyValue, DiagnosticStatus, DiagnosticArray, ParameterValue,
     Parameter,
     ParameterEvent, Clock, Duration, ColorRGBA, CompressedImage, UVCoordinate, MeshFile, Marker,

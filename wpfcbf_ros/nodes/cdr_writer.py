@@ -28,11 +28,11 @@ import struct
 from typing import Iterable, List, Tuple
 
 from wpfcbf_ros.core.angles import quaternion_from_yaw
-from wpfcbf_ros.nodes.messages import Odometry, Velocity
+from wpfcbf_ros.nodes.messages import FleetPoses, Odometry, Velocity
 from wpfcbf_ros.nodes.status_codec import Diagnostic
 from wpfcbf_ros.nodes.wire import base_frame, ODOM_FRAME, seconds_to_stamp
 
-__all__ = ['clock_cdr', 'diagnostic_cdr', 'odometry_cdr', 'twist_cdr']
+__all__ = ['clock_cdr', 'diagnostic_cdr', 'fleet_poses_cdr', 'odometry_cdr', 'twist_cdr']
 
 #: The encapsulation header of little-endian CDR (XCDR1, a final type).
 CDR_LE = b'\x00\x01\x00\x00'
@@ -85,6 +85,20 @@ def odometry_cdr(odom: Odometry, robot: str) -> bytes:
     qx, qy, qz, qw = quaternion_from_yaw(odom.phi)
     payload.put(_ODOMETRY_TAIL.pack(odom.x, odom.y, 0.0, qx, qy, qz, qw, *_ZEROS,
                                     odom.v, 0.0, 0.0, 0.0, 0.0, odom.omega, *_ZEROS), 8)
+    return payload.data()
+
+
+def fleet_poses_cdr(poses: FleetPoses) -> bytes:
+    """Return the geometry_msgs/PoseArray of every robot's pose (frame ``odom``)."""
+    payload = _Payload()
+    _stamp(payload, poses.stamp)
+    payload.string(ODOM_FRAME)
+    payload.put(_U32.pack(len(poses.poses)), 4)
+    values: List[float] = []
+    for pose in poses.poses:
+        values.extend((pose.x, pose.y, 0.0, *quaternion_from_yaw(pose.phi)))
+    if values:
+        payload.put(struct.pack(f'<{len(values)}d', *values), 8)
     return payload.data()
 
 

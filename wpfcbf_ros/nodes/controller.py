@@ -32,10 +32,12 @@ from wpfcbf_ros.nodes.diagnostics import controller_record, ControllerStep, Diag
 from wpfcbf_ros.fleet.admission import virtual_points
 from wpfcbf_ros.nodes.logic import (Handler, NodeLogic, odometry_problem, Publication,
                                     Service, SET_BOOL, SetResult)
-from wpfcbf_ros.nodes.messages import (Admission, ControllerStatus, Odometry, ParameterChange,
-                                       SetBoolRequest, SetBoolResponse, Velocity)
+from wpfcbf_ros.nodes.messages import (Admission, ControllerStatus, FleetPoses, Odometry,
+                                       ParameterChange, SetBoolRequest, SetBoolResponse,
+                                       Velocity)
 from wpfcbf_ros.nodes.topics import (admission_topic, cmd_vel_nominal_topic, cmd_vel_topic,
-                                     controller_fqn, odom_topic, parameter_topic, status_topic)
+                                     controller_fqn, FLEET_POSES_TOPIC, odom_topic,
+                                     parameter_topic, status_topic)
 from wpfcbf_ros.params.safety import check_request, check_runtime_change
 from wpfcbf_ros.params.schema import CONTROLLER
 from wpfcbf_ros.params.validate import validate_parameters
@@ -118,6 +120,18 @@ class ControllerLogic(NodeLogic):
                                                'string')
         self.robot = name
         self.fqn = controller_fqn(name)
+        view = self.controller.view
+        order = view.fleet_order
+        if view.pose_source == 'fleet_poses':
+            missing = [n for n in (name, *view.neighbours) if n not in order]
+            if missing:
+                raise ParameterError('fleet_order', f'expected this robot and every neighbour '
+                                                    f'(pose_source: fleet_poses), missing '
+                                                    f'{", ".join(missing)}')
+        #: Each neighbour and its index in ``/fleet/poses`` (``pose_source: fleet_poses``), then
+        #: this robot's index there.
+        self._fleet_index = [(n, order.index(n)) for n in view.neighbours if n in order]
+        self._own_index = order.index(name) if name in order else -1
         self._cmd_vel_topic = cmd_vel_topic(name)
         self._status_topic = status_topic(name)
         self._poses: Dict[str, Tuple[float, float, float]] = {}
@@ -150,10 +164,14 @@ class ControllerLogic(NodeLogic):
         return self.controller.view
 
     def subscriptions(self) -> Dict[str, Handler]:
-        """Return the own and neighbours' odometry, and the parameter topic."""
-        subs: Dict[str, Handler] = {odom_topic(self.robot): self.odom_callback}
-        for other in self.view.neighbours:
-            subs[odom_topic(other)] = self._neighbour_callback(other)
+        """Return the poses (own and neighbours'), and the parameter topic."""
+        subs: Dict[str, Handler]
+        if self.view.pose_source == 'fleet_poses':
+            subs = {FLEET_POSES_TOPIC: self.fleet_poses_callback}
+        else:
+            subs = {odom_topic(self.robot): self.odom_callback}
+            for other in self.view.neighbours:
+                subs[odom_topic(other)] = self._neighbour_callback(other)
         subs[parameter_topic(self.robot)] = self.parameter_callback
         if self.view.deadlock.admission == 'supervisor':
             subs[admission_topic(self.robot)] = self.admission_callback
@@ -213,6 +231,21 @@ class ControllerLogic(NodeLogic):
             self.take_odometry(other, msg, now)
             return []
         return callback
+
+    def fleet_poses_callback(self, msg: FleetPoses, now: float) -> List[Publication]:
+        """
+        Take every pose from ``/fleet/poses`` as odometry is taken: the neighbours', then the own.
+
+        The own pose then does what the own odometry does (:meth:`odom_callback`).
+        """
+        order = self.view.fleet_order
+        if len(msg.poses) != len(order):
+            self.reject(f'{FLEET_POSES_TOPIC} with {len(msg.poses)} poses for the '
+                        f'{len(order)} robots of fleet_order')
+            return []
+        for other, i in self._fleet_index:
+            self.take_odometry(other, msg.poses[i], now)
+        return self.odom_callback(msg.poses[self._own_index], now)
 
     def take_odometry(self, source: str, msg: Odometry, now: float,
                       checked: bool = False) -> bool:

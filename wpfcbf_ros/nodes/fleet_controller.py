@@ -51,19 +51,20 @@ there; a robot stepped alone uses its own controller's detector.
 
 import math
 import time
-from typing import Any, Dict, Iterable, List, Mapping, Optional, Tuple
+from typing import Any, Callable, Dict, Iterable, List, Mapping, Optional, Tuple
 
 import numpy as np
 
 from wpfcbf_ros.control.controller import ControlResult
 from wpfcbf_ros.control.rows import FAMILIES
+from wpfcbf_ros.errors import ParameterError
 from wpfcbf_ros.fleet.batch import FleetController, FleetResult
 from wpfcbf_ros.nodes.controller import ControllerLogic, Pose, StepInputs, TRIGGER_SLACK
 from wpfcbf_ros.nodes.diagnostics import DiagnosticRecord
 from wpfcbf_ros.nodes.logic import Handler, NodeLogic, odometry_problem, Publication, Service
-from wpfcbf_ros.nodes.messages import Odometry, ParameterChange
+from wpfcbf_ros.nodes.messages import FleetPoses, Odometry, ParameterChange
 from wpfcbf_ros.nodes.topics import (admission_topic, CMD_VEL, cmd_vel_nominal_topic,
-                                     odom_topic, parameter_topic, route)
+                                     FLEET_POSES_TOPIC, odom_topic, parameter_topic, route)
 
 __all__ = ['AWAIT_PERIODS', 'PER_ROBOT', 'FleetControllerLogic']
 
@@ -74,7 +75,8 @@ AWAIT_PERIODS = 1.5
 #: Parameters that may differ between the robots of one batch: the batch takes the weights of
 #: each robot, and the others are read by each robot's own node logic, not by the step.
 PER_ROBOT = frozenset({
-    'robot_name', 'neighbours', 'stage', 'barrier.mu1', 'barrier.mu2', 'control.trigger',
+    'robot_name', 'neighbours', 'pose_source', 'fleet_order', 'stage', 'barrier.mu1',
+    'barrier.mu2', 'control.trigger',
     'odom_timeout', 'neighbour_timeout', 'neighbour_timeout_action', 'cmd_vel_stamped',
     'allow_unsafe_changes', 'use_sim_time', 'executor'})
 
@@ -132,6 +134,12 @@ class FleetControllerLogic(NodeLogic):
         robot = member.robot
         if robot in self.members:
             raise ValueError(f'robot {robot!r} is in the fleet twice')
+        order = member.view.fleet_order
+        if member.view.pose_source == 'fleet_poses' and any(
+                m.view.pose_source == 'fleet_poses' and m.view.fleet_order != order
+                for m in self.members.values()):
+            raise ParameterError('fleet_order', f'expected the same order for every robot on '
+                                                f'/fleet/poses, got {list(order)} for {robot}')
         self.members[robot] = member
         for source in (robot, *member.view.neighbours):
             self._takers.setdefault(source, []).append(member)
@@ -150,8 +158,9 @@ class FleetControllerLogic(NodeLogic):
     def own_subscriptions(self, robot: str) -> Dict[str, Handler]:
         """Return the topics of ``robot``'s own node: its odometry, parameters and admission."""
         member = self.members[robot]
-        subs: Dict[str, Handler] = {odom_topic(robot): self.odometry_handler(robot),
-                                    parameter_topic(robot): self.parameter_handler(robot)}
+        subs: Dict[str, Handler] = {parameter_topic(robot): self.parameter_handler(robot)}
+        if member.view.pose_source == 'odometry':
+            subs[odom_topic(robot)] = self.odometry_handler(robot)
         if member.view.deadlock.admission == 'supervisor':
             subs[admission_topic(robot)] = member.admission_callback
         if member.view.mode == 'filter':
@@ -164,9 +173,18 @@ class FleetControllerLogic(NodeLogic):
                 for name, service in member.services().items()}
 
     def shared_subscriptions(self) -> Dict[str, Handler]:
-        """Return the odometry of the neighbours that are not members (no node of their own)."""
-        return {odom_topic(source): self.odometry_handler(source) for source in self._order
-                if source not in self.members}
+        """
+        Return the odometry of the neighbours that are not members (no node of their own).
+
+        With members on ``pose_source: fleet_poses``, ``/fleet/poses`` as well: it gives them
+        every pose at once.
+        """
+        subs: Dict[str, Handler] = {
+            odom_topic(source): self.odometry_handler(source) for source in self._order
+            if source not in self.members}
+        if any(m.view.pose_source == 'fleet_poses' for m in self.members.values()):
+            subs[FLEET_POSES_TOPIC] = self.fleet_poses_callback
+        return subs
 
     def publications(self) -> List[str]:
         """Return every member's command and status topics."""
@@ -182,23 +200,54 @@ class FleetControllerLogic(NodeLogic):
     def odometry_handler(self, source: str) -> Handler:
         """Return the handler of robot ``source``'s odometry: every member that takes it."""
         def callback(msg: Odometry, now: float) -> List[Publication]:
-            if math.isfinite(msg.stamp):
-                self._heard[source] = msg.stamp
-            own = None
-            checked = odometry_problem(msg) is None     # else each member counts the rejection
-            for member in self._takers.get(source, ()):
-                if member.robot == source:
-                    own = member
-                else:
-                    member.take_odometry(source, msg, now, checked)
-            if own is not None and own.take_odometry(source, msg, now, checked) and \
-                    own.triggered(now):
-                self._pending.setdefault(source, now)
-                self._newest = max(self._newest, msg.stamp)
-            if self._pending and self._complete():
-                return self._step(now, list(self._pending))
-            return []
+            self._take(source, msg, now)
+            return self._step_if_complete(now)
         return callback
+
+    def fleet_poses_callback(self, msg: FleetPoses, now: float) -> List[Publication]:
+        """
+        Give each pose of ``/fleet/poses`` to the members on ``pose_source: fleet_poses``.
+
+        Every pose is taken as its robot's odometry would be, then the due robots are stepped
+        once: the poses are of one instant, so there is nothing to wait for.
+        """
+        takers = [m for m in self.members.values() if m.view.pose_source == 'fleet_poses']
+        if not takers:
+            return []
+        order = takers[0].view.fleet_order
+        if len(msg.poses) != len(order):
+            for member in takers:
+                member.reject(f'{FLEET_POSES_TOPIC} with {len(msg.poses)} poses for the '
+                              f'{len(order)} robots of fleet_order')
+            return []
+        for source, pose in zip(order, msg.poses, strict=True):
+            self._take(source, pose, now, lambda m: m.view.pose_source == 'fleet_poses')
+        return self._step_if_complete(now)
+
+    def _take(self, source: str, msg: Odometry, now: float,
+              taker: Callable[[ControllerLogic], bool] = lambda m: True) -> None:
+        """Give robot ``source``'s pose to every member ``taker`` accepts that takes it."""
+        if math.isfinite(msg.stamp):
+            self._heard[source] = msg.stamp
+        own = None
+        checked = odometry_problem(msg) is None     # else each member counts the rejection
+        for member in self._takers.get(source, ()):
+            if not taker(member):
+                continue
+            if member.robot == source:
+                own = member
+            else:
+                member.take_odometry(source, msg, now, checked)
+        if own is not None and own.take_odometry(source, msg, now, checked) and \
+                own.triggered(now):
+            self._pending.setdefault(source, now)
+            self._newest = max(self._newest, msg.stamp)
+
+    def _step_if_complete(self, now: float) -> List[Publication]:
+        """Step the due robots if every member heard from lately has reported the newest pose."""
+        if self._pending and self._complete():
+            return self._step(now, list(self._pending))
+        return []
 
     def parameter_handler(self, robot: str) -> Handler:
         """Return the handler of ``robot``'s parameter topic (its controller's, then the batch)."""

@@ -28,6 +28,7 @@ __all__ = [
     'Clock',
     'ControllerStatus',
     'FleetEvents',
+    'FleetPoses',
     'FleetStatus',
     'Marker',
     'MarkerArray',
@@ -60,6 +61,19 @@ class Odometry:
     v: float = 0.0
     omega: float = 0.0
     quaternion_norm: float = field(default=1.0, compare=False)
+
+
+@dataclass(frozen=True)
+class FleetPoses:
+    """
+    Every robot's planar pose at ``stamp`` (s), in the order of the fleet's ``robots``.
+
+    Each pose is an :class:`Odometry` of that stamp, its velocity zero (a pose array carries
+    none).
+    """
+
+    stamp: float
+    poses: Tuple[Odometry, ...]
 
 
 @dataclass(frozen=True)

@@ -25,15 +25,16 @@ CDR lays the fields out in ``.msg`` order, each aligned to its own size (at most
 of the encapsulation header: ``int32 sec, uint32 nanosec``, the frame id (``uint32`` length with
 its NUL, then the bytes), the child frame id, then doubles: position (3), orientation (4),
 pose covariance (36), linear (3) and angular (3) velocity, twist covariance (36).
+:func:`read_fleet_poses_cdr` reads the geometry_msgs/PoseArray of ``/fleet/poses`` likewise.
 """
 
 import math
 import struct
 
 from wpfcbf_ros.core.angles import yaw_from_quaternion
-from wpfcbf_ros.nodes.messages import Odometry
+from wpfcbf_ros.nodes.messages import FleetPoses, Odometry
 
-__all__ = ['read_odometry_cdr']
+__all__ = ['read_fleet_poses_cdr', 'read_odometry_cdr']
 
 _HEADER = 4                              # the encapsulation header before the payload
 #: Byte order of the encapsulations of a final type in XCDR1: CDR_LE and CDR_BE.
@@ -92,3 +93,40 @@ def read_odometry_cdr(data: bytes) -> Odometry:
     (omega,) = double_struct.unpack_from(data, pose + _TWIST_FROM_POSE + 40)
     return Odometry(sec + 1e-9 * nanosec, x, y, yaw_from_quaternion(qx, qy, qz, qw), v, omega,
                     math.sqrt(qx * qx + qy * qy + qz * qz + qw * qw))
+
+
+def read_fleet_poses_cdr(data: bytes) -> FleetPoses:
+    """
+    Return the poses of a serialized geometry_msgs/PoseArray (CDR, with its header).
+
+    The header (stamp, frame id), the number of poses, then 7 doubles a pose (position,
+    orientation), aligned to 8. Each pose is read as :func:`read_odometry_cdr` reads one.
+
+    Raises
+    ------
+    ValueError
+        The bytes are not a whole CDR geometry_msgs/PoseArray.
+
+    """
+    order = _ORDER.get(bytes(data[:2]))
+    if order is None:
+        raise ValueError(f'not CDR: encapsulation {bytes(data[:2])!r}')
+    stamp_struct, length_struct, _, _ = _STRUCTS[order]
+    if len(data) < _HEADER + 16:
+        raise ValueError(f'{len(data)} bytes is too short for geometry_msgs/PoseArray')
+    sec, nanosec = stamp_struct.unpack_from(data, _HEADER)
+    stamp = sec + 1e-9 * nanosec
+    count_at = _align(_string_end(data, _HEADER + 8, length_struct), 4)
+    if count_at + 4 > len(data):
+        raise ValueError(f'{len(data)} bytes is too short for geometry_msgs/PoseArray')
+    (count,) = length_struct.unpack_from(data, count_at)
+    start = _align(count_at + 4, 8) if count else count_at + 4
+    if start + 56 * count > len(data):
+        raise ValueError(f'{len(data)} bytes is too short for {count} poses')
+    values = struct.unpack_from(f'{order}{7 * count}d', data, start)
+    poses = []
+    for i in range(0, 7 * count, 7):
+        x, y, _, qx, qy, qz, qw = values[i:i + 7]
+        poses.append(Odometry(stamp, x, y, yaw_from_quaternion(qx, qy, qz, qw), 0.0, 0.0,
+                              math.sqrt(qx * qx + qy * qy + qz * qz + qw * qw)))
+    return FleetPoses(stamp, tuple(poses))

@@ -27,9 +27,10 @@ import numpy as np
 from wpfcbf_ros.fleet.simulator import StepReport, UnicycleFleet
 from wpfcbf_ros.nodes.diagnostics import DiagnosticRecord, simulator_record
 from wpfcbf_ros.nodes.logic import Handler, NodeLogic, Publication, QUATERNION_TOLERANCE
-from wpfcbf_ros.nodes.messages import Clock, FleetEvents, Odometry, PoseReset, Velocity
-from wpfcbf_ros.nodes.topics import (CLOCK_TOPIC, cmd_vel_topic, EVENTS_TOPIC, odom_topic,
-                                     RESET_TOPIC)
+from wpfcbf_ros.nodes.messages import (Clock, FleetEvents, FleetPoses, Odometry, PoseReset,
+                                       Velocity)
+from wpfcbf_ros.nodes.topics import (CLOCK_TOPIC, cmd_vel_topic, EVENTS_TOPIC,
+                                     FLEET_POSES_TOPIC, odom_topic, RESET_TOPIC)
 
 __all__ = ['SimulatorLogic']
 
@@ -68,7 +69,7 @@ class SimulatorLogic(NodeLogic):
 
     def publications(self) -> List[str]:
         """Return the topics this node publishes on."""
-        return [*self._odom_topics, EVENTS_TOPIC, CLOCK_TOPIC]
+        return [FLEET_POSES_TOPIC, *self._odom_topics, EVENTS_TOPIC, CLOCK_TOPIC]
 
     def timers(self) -> List[Tuple[float, Handler]]:
         """Return the integration timer."""
@@ -111,18 +112,19 @@ class SimulatorLogic(NodeLogic):
         return [*self.odometry(self.fleet.time), (CLOCK_TOPIC, Clock(self.fleet.time))]
 
     def odometry(self, now: float) -> List[Publication]:
-        """Return every robot's current odometry."""
+        """Return every robot's current pose: all on ``/fleet/poses``, then each odometry."""
         f = self.fleet
-        out: List[Publication] = []
-        for i, topic in enumerate(self._odom_topics):
+        odometry = []
+        for i in range(len(self._odom_topics)):
             x, y, phi = f.pose(i)
-            out.append((topic, Odometry(now, x, y, phi, float(f.applied[i, 0]),
-                                        float(f.applied[i, 1]))))
-        return out
+            odometry.append(Odometry(now, x, y, phi, float(f.applied[i, 0]),
+                                     float(f.applied[i, 1])))
+        return [(FLEET_POSES_TOPIC, FleetPoses(now, tuple(odometry))),
+                *zip(self._odom_topics, odometry, strict=True)]
 
     def timer_callback(self, now: float) -> List[Publication]:
         """
-        Integrate one step, then publish odometry, any rule violation and the time reached.
+        Integrate one step, then publish the poses, any rule violation and the time reached.
 
         What it publishes is stamped with the simulated time it reached, whatever ``now`` is.
         """

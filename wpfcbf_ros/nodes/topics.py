@@ -37,8 +37,8 @@ receiver's ``now``. A decode that fails raises ValueError. An entry may also hav
 a raw rclpy subscription delivers them) without building a message object, and
 ``encode_cdr(message, robot)``, which writes those bytes (:mod:`~wpfcbf_ros.nodes.cdr_writer`):
 the rclpy shell subscribes raw to a topic with the first (odometry, which every controller
-takes from every robot) and publishes bytes on one with the second (odometry, commands,
-statuses, the clock).
+takes from every robot, and the fleet's poses) and publishes bytes on one with the second
+(odometry, the fleet's poses, commands, statuses, the clock).
 """
 
 from dataclasses import dataclass
@@ -47,19 +47,20 @@ from typing import Any, Callable, Dict, Optional, Sequence, Tuple
 
 from wpfcbf_ros.nodes.diagnostics import DiagnosticRecord, DiagnosticReport
 from wpfcbf_ros.nodes.messages import (Admission, Clock, ControllerStatus, FleetEvents,
-                                       FleetStatus, MarkerArray, Odometry, ParameterChange,
-                                       PoseReset, Velocity)
-from wpfcbf_ros.nodes.cdr_writer import clock_cdr, diagnostic_cdr, odometry_cdr, twist_cdr
-from wpfcbf_ros.nodes.odometry_cdr import read_odometry_cdr
+                                       FleetPoses, FleetStatus, MarkerArray, Odometry,
+                                       ParameterChange, PoseReset, Velocity)
+from wpfcbf_ros.nodes.cdr_writer import (clock_cdr, diagnostic_cdr, fleet_poses_cdr, odometry_cdr,
+                                         twist_cdr)
+from wpfcbf_ros.nodes.odometry_cdr import read_fleet_poses_cdr, read_odometry_cdr
 from wpfcbf_ros.nodes.status_codec import (admission_diagnostic, admission_from_pairs,
                                            Diagnostic, events_diagnostic, events_from_pairs,
                                            fleet_status_diagnostic, fleet_status_from_pairs,
                                            status_diagnostic, status_from_pairs)
 from wpfcbf_ros.nodes.wire import (base_frame, fill_marker, fill_odometry,
-                                   fill_parameter_value, fill_pose_reset, fill_twist,
-                                   MessageLibrary, read_marker, read_odometry,
-                                   read_parameter_value, read_pose_reset, read_velocity,
-                                   set_stamp, stamp_to_seconds)
+                                   fill_parameter_value, fill_pose, fill_pose_reset, fill_twist,
+                                   MessageLibrary, ODOM_FRAME, read_marker, read_odometry,
+                                   read_parameter_value, read_pose, read_pose_reset,
+                                   read_velocity, set_stamp, stamp_to_seconds)
 
 __all__ = [
     'ADMISSION',
@@ -72,6 +73,8 @@ __all__ = [
     'DIAGNOSTICS_TOPIC',
     'EVENTS_TOPIC',
     'FLEET_EVENTS',
+    'FLEET_POSES',
+    'FLEET_POSES_TOPIC',
     'FLEET_STATUS',
     'FLEET_STATUS_TOPIC',
     'MARKERS',
@@ -229,6 +232,27 @@ def _read_odometry_cdr(data: bytes, now: float) -> Odometry:
     return read_odometry_cdr(data)
 
 
+def _fleet_poses(library: MessageLibrary, poses: FleetPoses, robot: str, stamped: bool) -> Any:
+    msg = library.new('geometry_msgs/msg/PoseArray')
+    set_stamp(msg.header.stamp, poses.stamp)
+    msg.header.frame_id = ODOM_FRAME
+    msg.poses = [fill_pose(library.new('geometry_msgs/msg/Pose'), p) for p in poses.poses]
+    return msg
+
+
+def _read_fleet_poses(msg: Any, now: float) -> FleetPoses:
+    stamp = stamp_to_seconds(msg.header.stamp)
+    return FleetPoses(stamp, tuple(read_pose(p, stamp) for p in msg.poses))
+
+
+def _read_fleet_poses_cdr(data: bytes, now: float) -> FleetPoses:
+    return read_fleet_poses_cdr(data)
+
+
+def _fleet_poses_cdr(poses: FleetPoses, robot: str) -> bytes:
+    return fleet_poses_cdr(poses)
+
+
 def _twist_cdr(cmd: Velocity, robot: str) -> bytes:
     return twist_cdr(cmd)
 
@@ -375,6 +399,12 @@ ODOM = TopicSpec('/{robot}/odom', ODOMETRY_TYPE, Odometry, SENSOR_DATA, _odometr
                  _read_odometry, own_name='odom', decode_cdr=_read_odometry_cdr,
                  encode_cdr=odometry_cdr,
                  flow='simulator or robot → controllers, supervisor')
+#: Every robot's pose in one message (frame ``odom``, in the order of ``robots``): simulator ->
+#: the controllers with ``neighbours.source: fleet_poses``, RViz (PoseArray).
+FLEET_POSES = TopicSpec('/fleet/poses', 'geometry_msgs/msg/PoseArray', FleetPoses, SENSOR_DATA,
+                        _fleet_poses, _read_fleet_poses, decode_cdr=_read_fleet_poses_cdr,
+                        encode_cdr=_fleet_poses_cdr,
+                        flow='simulator → controllers (`neighbours.source: fleet_poses`), RViz')
 #: A robot's velocity command: its controller -> the simulator or the robot.
 CMD_VEL = TopicSpec('/{robot}/cmd_vel', 'geometry_msgs/msg/Twist', Velocity, PUBLISHED, _twist,
                     read_velocity, own_name='cmd_vel',
@@ -429,8 +459,8 @@ DIAGNOSTICS = TopicSpec('/diagnostics', DIAGNOSTIC_ARRAY_TYPE, DiagnosticReport,
                         flow='every node → diagnostic_aggregator, rqt_robot_monitor')
 
 #: Every topic of the nodes.
-TOPICS = (ODOM, CMD_VEL, CMD_VEL_NOMINAL, STATUS, ADMISSION, PARAMETER_REQUESTS, CLOCK,
-          FLEET_EVENTS, FLEET_STATUS, MARKERS, SET_POSE, DIAGNOSTICS)
+TOPICS = (ODOM, FLEET_POSES, CMD_VEL, CMD_VEL_NOMINAL, STATUS, ADMISSION, PARAMETER_REQUESTS,
+          CLOCK, FLEET_EVENTS, FLEET_STATUS, MARKERS, SET_POSE, DIAGNOSTICS)
 
 _FLEET: Dict[str, TopicSpec] = {spec.pattern: spec for spec in TOPICS if not spec.per_robot}
 _PER_ROBOT: Dict[str, TopicSpec] = {spec.pattern[len(_ROBOT):]: spec for spec in TOPICS
@@ -439,6 +469,7 @@ _PER_ROBOT: Dict[str, TopicSpec] = {spec.pattern[len(_ROBOT):]: spec for spec in
 CLOCK_TOPIC = CLOCK.name()
 DIAGNOSTICS_TOPIC = DIAGNOSTICS.name()
 EVENTS_TOPIC = FLEET_EVENTS.name()
+FLEET_POSES_TOPIC = FLEET_POSES.name()
 FLEET_STATUS_TOPIC = FLEET_STATUS.name()
 MARKERS_TOPIC = MARKERS.name()
 RESET_TOPIC = SET_POSE.name()

@@ -30,8 +30,9 @@ from wpfcbf_ros.core.angles import quaternion_from_yaw, yaw_from_quaternion
 from wpfcbf_ros.nodes.messages import Marker, MARKER_KINDS, Odometry, PoseReset, Velocity
 
 __all__ = ['ODOM_FRAME', 'MessageLibrary', 'base_frame', 'fill_marker', 'fill_odometry',
-           'fill_parameter_value', 'fill_pose_reset', 'fill_twist', 'read_marker',
-           'read_odometry', 'read_parameter_value', 'read_pose_reset', 'read_velocity',
+           'fill_parameter_value', 'fill_pose', 'fill_pose_reset', 'fill_twist', 'read_marker',
+           'read_odometry', 'read_parameter_value', 'read_pose', 'read_pose_reset',
+           'read_velocity',
            'seconds_to_stamp', 'set_stamp', 'stamp_to_seconds']
 
 _KIND_NAMES = {code: name for name, code in MARKER_KINDS.items()}
@@ -100,6 +101,22 @@ def fill_odometry(msg: Any, odom: Odometry, robot: str) -> Any:
     msg.twist.twist.linear.x = odom.v
     msg.twist.twist.angular.z = odom.omega
     return msg
+
+
+def fill_pose(msg: Any, odom: Odometry) -> Any:
+    """Fill a geometry_msgs/Pose with a planar pose; return it."""
+    msg.position.x = odom.x
+    msg.position.y = odom.y
+    q = msg.orientation
+    q.x, q.y, q.z, q.w = quaternion_from_yaw(odom.phi)
+    return msg
+
+
+def read_pose(msg: Any, stamp: float) -> Odometry:
+    """Return the planar pose of a geometry_msgs/Pose at ``stamp`` (read as odometry is)."""
+    q, p = msg.orientation, msg.position
+    return Odometry(stamp, p.x, p.y, yaw_from_quaternion(q.x, q.y, q.z, q.w), 0.0, 0.0,
+                    math.sqrt(q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w))
 
 
 def read_odometry(msg: Any) -> Odometry:

@@ -81,8 +81,8 @@ ROBOT_FIELDS = (
           'it is, and the pose is used only by the Robotarium export'),
     Field('overrides', 'mapping', False,
           'controller parameters of this robot only, by their names (`safety.gamma: 3.0`); '
-          'they win over the parameter file. Not robot_name, neighbours, use_sim_time or '
-          'cmd_vel_stamped, which the launch and the top level set'),
+          'they win over the parameter file. Not robot_name, neighbours, fleet_order, '
+          'use_sim_time or cmd_vel_stamped, which the launch and the top level set'),
     Field('odom_topic', 'topic name', False,
           'where the robot\'s odometry is published (default `odom`, i.e. /<name>/odom); a '
           'relative name is under /<name>/. Every node that reads the robot\'s odometry is '
@@ -93,7 +93,7 @@ ROBOT_FIELDS = (
 )
 
 #: Controller parameters a description may not override: the launch and the top level set them.
-_NOT_OVERRIDDEN = ('robot_name', 'neighbours', 'use_sim_time', 'cmd_vel_stamped')
+_NOT_OVERRIDDEN = ('robot_name', 'neighbours', 'fleet_order', 'use_sim_time', 'cmd_vel_stamped')
 _NAME = re.compile(r'[A-Za-z_][A-Za-z0-9_]*$')
 _TOPIC = re.compile(r'~?/?[A-Za-z_][A-Za-z0-9_]*(/[A-Za-z_][A-Za-z0-9_]*)*$')
 

@@ -167,6 +167,15 @@ CONTROLLER = _table(
               read_only=True),
     ParamSpec('neighbours', 'string_array', (), 'robots whose odometry is avoided',
               read_only=True),
+    ParamSpec('pose_source', 'string', 'odometry',
+              'where the poses come from: odometry (the own odom and each neighbour\'s '
+              '/<name>/odom) or fleet_poses (the own and the neighbours\' from /fleet/poses, '
+              'every robot\'s pose in one message, which the simulator publishes, in the order '
+              'of fleet_order): one message a step instead of one per robot',
+              choices=('odometry', 'fleet_poses'), read_only=True),
+    ParamSpec('fleet_order', 'string_array', (),
+              'the robots of /fleet/poses, in its order (pose_source: fleet_poses; the '
+              'launch files set it to robots)', read_only=True),
     ParamSpec('rate_hz', 'double', 30.0, 'control rate (Hz)', minimum=0.0,
               exclusive_minimum=True),
     ParamSpec('control.trigger', 'string', 'odometry',

@@ -445,6 +445,14 @@ class ControllerParameters:
     robot_name: str
     #: robots whose odometry is avoided
     neighbours: Tuple[str, ...]
+    #: where the poses come from: odometry (the own odom and each neighbour's /<name>/odom) or
+    #: fleet_poses (the own and the neighbours' from /fleet/poses, every robot's pose in one
+    #: message, which the simulator publishes, in the order of fleet_order): one message a step
+    #: instead of one per robot
+    pose_source: str
+    #: the robots of /fleet/poses, in its order (pose_source: fleet_poses; the launch files set it
+    #: to robots)
+    fleet_order: Tuple[str, ...]
     #: control rate (Hz)
     rate_hz: float
     #: Algorithm 1 stage, set by the supervisor
@@ -502,6 +510,8 @@ class ControllerParameters:
         return cls(
             robot_name=str(values['robot_name']),
             neighbours=tuple(str(x) for x in values['neighbours']),
+            pose_source=str(values['pose_source']),
+            fleet_order=tuple(str(x) for x in values['fleet_order']),
             rate_hz=float(values['rate_hz']),
             stage=str(values['stage']),
             odom_timeout=float(values['odom_timeout']),

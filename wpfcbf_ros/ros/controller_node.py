@@ -68,6 +68,7 @@ class ControllerNode(LogicNode):
         self.get_logger().info(
             f'FCBF controller for {robot}: {len(params["neighbours"])} neighbours, '
             f'{params["rate_hz"]:g} Hz, stage {params["stage"]}'
+            f'{", poses from /fleet/poses" if params["pose_source"] == "fleet_poses" else ""}'
             f'{", on /clock" if params["use_sim_time"] else ""}')
 
     def _make_logic(self, values: Dict[str, Any]) -> ControllerLogic:

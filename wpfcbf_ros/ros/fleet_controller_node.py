@@ -33,7 +33,7 @@ from rclpy.parameter import Parameter
 from wpfcbf_ros.nodes.controller import ControllerLogic
 from wpfcbf_ros.nodes.fleet_controller import FleetControllerLogic
 from wpfcbf_ros.nodes.logic import Handler, Publication, SetResult
-from wpfcbf_ros.nodes.topics import ODOM, route
+from wpfcbf_ros.nodes.topics import FLEET_POSES, ODOM, route
 from wpfcbf_ros.params.schema import FLEET_CONTROLLER
 from wpfcbf_ros.runs.launch_plan import controller_values
 from wpfcbf_ros.ros.controller_node import ControllerNode
@@ -79,8 +79,9 @@ class RobotControllerNode(ControllerNode):
     One robot's controller node inside the fleet process: :class:`ControllerNode`, rewired.
 
     It subscribes to its own odometry only, for every robot of the fleet that takes it (no
-    subscription per neighbour), publishes what the fleet's steps give its robot, and has no
-    control timer of its own (the fleet's timer steps it).
+    subscription per neighbour; none with ``pose_source: fleet_poses``, where the fleet's node
+    takes ``/fleet/poses`` for every robot), publishes what the fleet's steps give its robot,
+    and has no control timer of its own (the fleet's timer steps it).
     """
 
     def __init__(self, fleet: 'FleetControllerNode', values: Mapping[str, Any], *,
@@ -100,6 +101,8 @@ class RobotControllerNode(ControllerNode):
     def subscribe(self, topic: str, handler: Handler, inlet: Optional[Any] = None) -> None:
         """Subscribe to the robot's own topics; its odometry goes to the fleet."""
         r = route(topic)
+        if r.spec is FLEET_POSES:               # the fleet's node takes it, for every robot
+            return
         if r.spec is ODOM:
             if r.robot != self.logic.robot:
                 return
@@ -172,9 +175,9 @@ class FleetControllerNode(LogicNode):
         return publish
 
     def subscribe(self, topic: str, handler: Handler, inlet: Optional[Any] = None) -> None:
-        """Subscribe to neighbours' odometry that no robot's node here takes."""
+        """Subscribe to neighbours' odometry that no robot's node here takes, and the poses."""
         r = route(topic)
-        if r.spec is ODOM and r.robot not in self.logic.members:
+        if (r.spec is ODOM and r.robot not in self.logic.members) or r.spec is FLEET_POSES:
             super().subscribe(topic, handler, inlet)
 
     # rclpy types Node.executor as overloaded accessors, which mypy cannot extend.

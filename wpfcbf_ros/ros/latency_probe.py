@@ -16,27 +16,28 @@
 Figures of the real rclpy nodes: command rate and latency, CPU and memory of the controllers.
 
 ``python -m wpfcbf_ros.ros.latency_probe [--deployment per_robot|fleet] [--trigger timer|
-odometry] [--executor events|single_threaded] [--robots N] [--seconds S]`` starts the launch
-file's fleet in one of its :data:`DEPLOYMENTS` (``per_robot``: the simulator, one controller
-process per robot and the supervisor; ``fleet``: one ``fleet_controller`` process for every
-robot) as rclpy processes on loopback, each node with that ``executor`` and each controller
-with ``control.trigger``, and a probe node that subscribes to every robot's ``odom`` and
-``cmd_vel``.
+odometry] [--executor events|single_threaded] [--pose-source odometry|fleet_poses]
+[--robots N] [--seconds S]`` starts the launch file's fleet in one of its :data:`DEPLOYMENTS`
+(``per_robot``: the simulator, one controller process per robot and the supervisor; ``fleet``:
+one ``fleet_controller`` process for every robot) as rclpy processes on loopback, each node
+with that ``executor`` and each controller with ``control.trigger`` and ``pose_source``,
+and a probe node that subscribes to every robot's ``odom`` and ``cmd_vel``.
 
-The latency is "odometry published -> next cmd_vel received": for each odometry message, the
-time from its publication to the reception of the first command that robot's controller
-published after it, over every robot. Both times are the middleware's (the message info's
-``source_timestamp`` and ``received_timestamp``, on the system clock), so the probe's own
-scheduling does not enter. Commands per second of wall time are counted per robot (the slowest
-robot and the median), and odometry messages per second (the simulator's rate). The node
-processes are read from ``/proc``: CPU seconds per wall second of the controllers, the simulator
-and the supervisor; the controllers' CPU per command (all their CPU over all their commands);
-the largest controller's peak RSS. ``machine_busy_cores`` is how many cores the whole machine
-kept busy meanwhile (``/proc/stat``), ``others_busy_cores`` that minus the fleet and the probe:
-the load of everything else. With more robots than the case study has, they start on a random
-layout (campaign rules), or, beyond what its arena holds, on a grid in a grown arena. Prints
-one JSON line; ``killed_at_stop`` names the nodes that did not end within ``STOP_GRACE`` s of
-SIGTERM. A node that exits during the run, or a robot whose controller never commands, ends
+The latency is "pose published -> next cmd_vel received": for each odometry message (each
+``/fleet/poses`` message, for every robot, with ``pose_source: fleet_poses``: the poses the
+controllers read), the time from its publication to the reception of the first command that
+robot's controller published after it, over every robot. Both times are the middleware's (the
+message info's ``source_timestamp`` and ``received_timestamp``, on the system clock), so the
+probe's own scheduling does not enter. Commands per second of wall time are counted per robot
+(the slowest robot and the median), and odometry messages per second (the simulator's rate). The
+node processes are read from ``/proc``: CPU seconds per wall second of the controllers, the
+simulator and the supervisor; the controllers' CPU per command (all their CPU over all their
+commands); the largest controller's peak RSS. ``machine_busy_cores`` is how many cores the whole
+machine kept busy meanwhile (``/proc/stat``), ``others_busy_cores`` that minus the fleet and the
+probe: the load of everything else. With more robots than the case study has, they start on a
+random layout (campaign rules), or, beyond what its arena holds, on a grid in a grown arena.
+Prints one JSON line; ``killed_at_stop`` names the nodes that did not end within ``STOP_GRACE``
+s of SIGTERM. A node that exits during the run, or a robot whose controller never commands, ends
 the probe with an error and that node's log. Needs rclpy (the ``ros`` extra).
 """
 
@@ -58,7 +59,7 @@ import yaml
 from wpfcbf_ros.benchmarks.fleet_step import fleet_layout
 from wpfcbf_ros.benchmarks.timing import odometry_to_command
 from wpfcbf_ros.errors import ParameterError
-from wpfcbf_ros.nodes.topics import CMD_VEL, ODOM
+from wpfcbf_ros.nodes.topics import CMD_VEL, FLEET_POSES, ODOM
 from wpfcbf_ros.params.views import ControllerParameters
 from wpfcbf_ros.params.yaml_file import load_parameter_file, ParameterFile
 from wpfcbf_ros.ros.conversions import message_class
@@ -84,19 +85,21 @@ QUEUE = 200
 STOP_GRACE = 20.0
 
 
-def _fleet_file(robots: int, folder: Path, trigger: str = 'odometry') -> Path:
+def _fleet_file(robots: int, folder: Path, trigger: str = 'odometry',
+                pose_source: str = 'odometry') -> Path:
     """
     Return a copy of the case study's parameter file with ``robots`` robots and ``trigger``.
 
-    ``control.trigger`` goes into the file's block of every controller node, which both
-    deployments read. Beyond the case study's six, the robots start on a random layout under
-    the campaign rules; more robots than the case study's arena holds so start on the
-    fleet-step benchmark's grid, in an arena grown to keep the density
+    ``control.trigger`` and ``pose_source`` go into the file's block of every controller
+    node, which both deployments read. Beyond the case study's six, the robots start on a
+    random layout under the campaign rules; more robots than the case study's arena holds so
+    start on the fleet-step benchmark's grid, in an arena grown to keep the density
     (:func:`~wpfcbf_ros.benchmarks.fleet_step.fleet_layout`).
     """
     base = default_params_file()
     tree = yaml.safe_load(base.read_text())
     tree['/**/controller']['ros__parameters']['control.trigger'] = trigger
+    tree['/**/controller']['ros__parameters']['pose_source'] = pose_source
     if robots != 6:
         config = load_fleet_config(base)
         try:
@@ -189,7 +192,8 @@ def _cpu(figures: Mapping[str, Dict[str, float]], fqns: Sequence[str]) -> float:
 
 def node_figures(trigger: str = 'odometry', robots: int = 6, seconds: float = 20.0,
                  warmup: float = 2.0, executor: str = 'events',
-                 deployment: str = 'per_robot') -> Dict[str, Any]:
+                 deployment: str = 'per_robot',
+                 pose_source: str = 'odometry') -> Dict[str, Any]:
     """
     Run the fleet and return the figures of ``seconds`` s.
 
@@ -198,7 +202,7 @@ def node_figures(trigger: str = 'odometry', robots: int = 6, seconds: float = 20
     os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
     with tempfile.TemporaryDirectory() as tmp:
         folder = Path(tmp)
-        params = _fleet_file(robots, folder, trigger)
+        params = _fleet_file(robots, folder, trigger, pose_source)
         plan = DEPLOYMENTS[deployment](load_parameter_file(params), str(params))
         controllers = [spec for spec in plan if spec.fqn not in (SIMULATOR_FQN, SUPERVISOR_FQN)]
         for spec in plan:
@@ -230,10 +234,18 @@ def node_figures(trigger: str = 'odometry', robots: int = 6, seconds: float = 20
                                                  info['received_timestamp']))
                 # rclpy hands a callback of two arguments the message info too; the probe
                 # needs no message content, so it takes the bytes (raw) and decodes nothing
-                node.create_subscription(message_class(ODOM.ros_type), ODOM.name(robot),
-                                         cast(Any, odom), QUEUE, raw=True)
+                if pose_source == 'odometry':
+                    node.create_subscription(message_class(ODOM.ros_type), ODOM.name(robot),
+                                             cast(Any, odom), QUEUE, raw=True)
                 node.create_subscription(message_class(CMD_VEL.ros_type), CMD_VEL.name(robot),
                                          cast(Any, cmd), QUEUE, raw=True)
+            if pose_source == 'fleet_poses':
+                def poses(msg: Any, info: Dict[str, Any]) -> None:
+                    if recording[0]:
+                        for sent in odom_sent.values():
+                            sent.append(info['source_timestamp'])
+                node.create_subscription(message_class(FLEET_POSES.ros_type), FLEET_POSES.name(),
+                                         cast(Any, poses), QUEUE, raw=True)
             _spin(node, STARTUP_TIMEOUT, lambda: len(heard) == len(names),
                   lambda: _check_alive(procs, logs))
             silent = sorted(set(names) - heard)
@@ -270,6 +282,7 @@ def node_figures(trigger: str = 'odometry', robots: int = 6, seconds: float = 20
     fleet_cpu = _cpu(after, list(procs)) - _cpu(before, list(procs))
     ms = 1e-6 * latencies
     return {'deployment': deployment, 'trigger': trigger, 'executor': executor,
+            'pose_source': pose_source,
             'robots': robots, 'processes': len(plan), 'seconds': seconds, 'samples': len(ms),
             'commands_per_s_slowest': float(rates.min()),
             'commands_per_s_median': float(np.median(rates)),
@@ -294,11 +307,14 @@ def main() -> None:
     parser.add_argument('--deployment', choices=tuple(DEPLOYMENTS), default='per_robot')
     parser.add_argument('--trigger', choices=('timer', 'odometry'), default='odometry')
     parser.add_argument('--executor', choices=('events', 'single_threaded'), default='events')
+    parser.add_argument('--pose-source', choices=('odometry', 'fleet_poses'),
+                        default='odometry')
     parser.add_argument('--robots', type=int, default=6)
     parser.add_argument('--seconds', type=float, default=20.0)
     args = parser.parse_args()
     print(json.dumps(node_figures(args.trigger, args.robots, args.seconds,
-                                  executor=args.executor, deployment=args.deployment)))
+                                  executor=args.executor, deployment=args.deployment,
+                                  pose_source=args.pose_source)))
 
 
 if __name__ == '__main__':

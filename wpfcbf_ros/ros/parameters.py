@@ -63,8 +63,9 @@ def declare_from_schema(node: Node, schema: Mapping[str, ParamSpec]) -> Dict[str
     """
     values: Dict[str, Any] = {}
     for spec in schema.values():
-        if node.has_parameter(spec.name):
-            values[spec.name] = python_value(node.get_parameter(spec.name).value)
+        if node.has_parameter(spec.name):      # an empty array, declared by type: still unset
+            value = python_value(node.get_parameter_or(spec.name).value)
+            values[spec.name] = [] if value is None else value
             continue
         decl = ros_declaration(spec)
         descriptor = ParameterDescriptor(

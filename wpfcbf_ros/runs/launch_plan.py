@@ -105,11 +105,12 @@ def controller_values(robot: str, robots: List[str], use_sim_time: bool) -> Dict
     """
     Return what a fleet's controller of ``robot`` is given besides the parameter file.
 
-    Its ``robot_name``, its ``neighbours`` (every other robot of ``robots``) and
-    ``use_sim_time``: the values of ``/<robot>/controller`` in either deployment.
+    Its ``robot_name``, its ``neighbours`` (every other robot of ``robots``), the order of
+    ``/fleet/poses`` (``fleet_order``: ``robots``, the simulator's order) and ``use_sim_time``:
+    the values of ``/<robot>/controller`` in either deployment.
     """
     return {'robot_name': robot, 'neighbours': [n for n in robots if n != robot],
-            'use_sim_time': use_sim_time}
+            'fleet_order': list(robots), 'use_sim_time': use_sim_time}
 
 
 def described(blocks: ParameterFile, description: Optional[FleetDescription],

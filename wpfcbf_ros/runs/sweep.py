@@ -41,7 +41,7 @@ _READERS: Dict[str, Callable[[str], Any]] = {
     'bool': lambda text: {'true': True, 'false': False}[text.lower()],
 }
 #: Controller parameters a fleet sets per robot, which a sweep cannot set.
-_PER_ROBOT = ('robot_name', 'neighbours')
+_PER_ROBOT = ('robot_name', 'neighbours', 'fleet_order')
 
 
 def _read(name: str, text: str) -> Any:
