@@ -58,10 +58,11 @@ def test_the_decoder_reads_what_rclpy_serializes(frame, child, sec, nanosec, val
     assert _same(read_odometry_cdr(serialize_message(msg)), read_odometry(msg))
 
 
+@pytest.mark.parametrize('reader', [read_odometry_cdr, read_fleet_poses_cdr])
 @given(data=st.binary(max_size=800))
-def test_any_bytes_decode_or_raise_value_error(data):
+def test_any_bytes_decode_or_raise_value_error(reader, data):
     try:
-        read_odometry_cdr(data)
+        reader(data)
     except ValueError:
         pass
 
@@ -95,14 +96,6 @@ def test_the_pose_array_decoder_reads_what_rclpy_serializes(frame, sec, nanosec,
     assert read.stamp == stamp and len(read.poses) == len(poses)
     for got, pose in zip(read.poses, msg.poses, strict=True):
         assert _same(got, read_pose(pose, stamp))
-
-
-@given(data=st.binary(max_size=800))
-def test_any_bytes_decode_as_poses_or_raise_value_error(data):
-    try:
-        read_fleet_poses_cdr(data)
-    except ValueError:
-        pass
 
 
 @pytest.mark.parametrize('cut', [0, 3, 4, 11, 20, 40, 100])

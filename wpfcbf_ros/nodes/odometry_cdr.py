@@ -30,6 +30,7 @@ pose covariance (36), linear (3) and angular (3) velocity, twist covariance (36)
 
 import math
 import struct
+from typing import Tuple
 
 from wpfcbf_ros.core.angles import yaw_from_quaternion
 from wpfcbf_ros.nodes.messages import FleetPoses, Odometry
@@ -61,6 +62,18 @@ def _align(offset: int, size: int) -> int:
     return _HEADER + (offset - _HEADER + size - 1) // size * size
 
 
+def _read_header(data: bytes, type_name: str) -> Tuple[str, float, int]:
+    """Return the byte order, the stamp (s) and the offset past the frame id of a message."""
+    order = _ORDER.get(bytes(data[:2]))
+    if order is None:
+        raise ValueError(f'not CDR: encapsulation {bytes(data[:2])!r}')
+    if len(data) < _HEADER + 16:
+        raise ValueError(f'{len(data)} bytes is too short for {type_name}')
+    stamp_struct, length_struct = _STRUCTS[order][:2]
+    sec, nanosec = stamp_struct.unpack_from(data, _HEADER)
+    return order, sec + 1e-9 * nanosec, _string_end(data, _HEADER + 8, length_struct)
+
+
 def read_odometry_cdr(data: bytes) -> Odometry:
     """
     Return the planar odometry of a serialized nav_msgs/Odometry (CDR, with its header).
@@ -76,14 +89,8 @@ def read_odometry_cdr(data: bytes) -> Odometry:
         string that runs past the end).
 
     """
-    order = _ORDER.get(bytes(data[:2]))
-    if order is None:
-        raise ValueError(f'not CDR: encapsulation {bytes(data[:2])!r}')
-    stamp_struct, length_struct, pose_struct, double_struct = _STRUCTS[order]
-    if len(data) < _HEADER + 16:
-        raise ValueError(f'{len(data)} bytes is too short for nav_msgs/Odometry')
-    sec, nanosec = stamp_struct.unpack_from(data, _HEADER)
-    offset = _string_end(data, _HEADER + 8, length_struct)
+    order, stamp, offset = _read_header(data, 'nav_msgs/Odometry')
+    _, length_struct, pose_struct, double_struct = _STRUCTS[order]
     offset = _string_end(data, _align(offset, 4), length_struct)
     pose = _align(offset, 8)
     if pose + _SIZE_AFTER_POSE > len(data):
@@ -91,7 +98,7 @@ def read_odometry_cdr(data: bytes) -> Odometry:
     x, y, _, qx, qy, qz, qw = pose_struct.unpack_from(data, pose)
     (v,) = double_struct.unpack_from(data, pose + _TWIST_FROM_POSE)
     (omega,) = double_struct.unpack_from(data, pose + _TWIST_FROM_POSE + 40)
-    return Odometry(sec + 1e-9 * nanosec, x, y, yaw_from_quaternion(qx, qy, qz, qw), v, omega,
+    return Odometry(stamp, x, y, yaw_from_quaternion(qx, qy, qz, qw), v, omega,
                     math.sqrt(qx * qx + qy * qy + qz * qz + qw * qw))
 
 
@@ -108,15 +115,9 @@ def read_fleet_poses_cdr(data: bytes) -> FleetPoses:
         The bytes are not a whole CDR geometry_msgs/PoseArray.
 
     """
-    order = _ORDER.get(bytes(data[:2]))
-    if order is None:
-        raise ValueError(f'not CDR: encapsulation {bytes(data[:2])!r}')
-    stamp_struct, length_struct, _, _ = _STRUCTS[order]
-    if len(data) < _HEADER + 16:
-        raise ValueError(f'{len(data)} bytes is too short for geometry_msgs/PoseArray')
-    sec, nanosec = stamp_struct.unpack_from(data, _HEADER)
-    stamp = sec + 1e-9 * nanosec
-    count_at = _align(_string_end(data, _HEADER + 8, length_struct), 4)
+    order, stamp, offset = _read_header(data, 'geometry_msgs/PoseArray')
+    length_struct = _STRUCTS[order][1]
+    count_at = _align(offset, 4)
     if count_at + 4 > len(data):
         raise ValueError(f'{len(data)} bytes is too short for geometry_msgs/PoseArray')
     (count,) = length_struct.unpack_from(data, count_at)

@@ -400,11 +400,11 @@ ODOM = TopicSpec('/{robot}/odom', ODOMETRY_TYPE, Odometry, SENSOR_DATA, _odometr
                  encode_cdr=odometry_cdr,
                  flow='simulator or robot → controllers, supervisor')
 #: Every robot's pose in one message (frame ``odom``, in the order of ``robots``): simulator ->
-#: the controllers with ``neighbours.source: fleet_poses``, RViz (PoseArray).
+#: the controllers with ``pose_source: fleet_poses``, RViz (PoseArray).
 FLEET_POSES = TopicSpec('/fleet/poses', 'geometry_msgs/msg/PoseArray', FleetPoses, SENSOR_DATA,
                         _fleet_poses, _read_fleet_poses, decode_cdr=_read_fleet_poses_cdr,
                         encode_cdr=_fleet_poses_cdr,
-                        flow='simulator → controllers (`neighbours.source: fleet_poses`), RViz')
+                        flow='simulator → controllers (`pose_source: fleet_poses`), RViz')
 #: A robot's velocity command: its controller -> the simulator or the robot.
 CMD_VEL = TopicSpec('/{robot}/cmd_vel', 'geometry_msgs/msg/Twist', Velocity, PUBLISHED, _twist,
                     read_velocity, own_name='cmd_vel',
