@@ -161,7 +161,7 @@ def run_suite(quick: bool = False, out: Optional[Path] = None,
     for deployment, robots, *source in runs:
         progress(total - 2 - len(runs) + len(nodes), total,
                  f'rclpy nodes: {deployment}, {robots} robots, {seconds:g} s'
-                 + (f', neighbours from {source[0]}' if source else ''))
+                 + (f', poses from {source[0]}' if source else ''))
         nodes.append(_node_row(deployment, robots, seconds, *source))
     progress(total - 2, total, f'campaign: {CAMPAIGN_ROBOTS} robots, {layouts} layouts, '
                                f'1 job and {os.cpu_count()}')

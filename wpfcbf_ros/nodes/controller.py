@@ -238,14 +238,20 @@ class ControllerLogic(NodeLogic):
 
         The own pose then does what the own odometry does (:meth:`odom_callback`).
         """
-        order = self.view.fleet_order
-        if len(msg.poses) != len(order):
-            self.reject(f'{FLEET_POSES_TOPIC} with {len(msg.poses)} poses for the '
-                        f'{len(order)} robots of fleet_order')
+        if not self.accept_fleet_poses(msg):
             return []
         for other, i in self._fleet_index:
             self.take_odometry(other, msg.poses[i], now)
         return self.odom_callback(msg.poses[self._own_index], now)
+
+    def accept_fleet_poses(self, msg: FleetPoses) -> bool:
+        """Return whether ``msg`` has a pose for each robot of ``fleet_order``; count it if not."""
+        order = self.view.fleet_order
+        if len(msg.poses) == len(order):
+            return True
+        self.reject(f'{FLEET_POSES_TOPIC} with {len(msg.poses)} poses for the {len(order)} '
+                    f'robots of fleet_order')
+        return False
 
     def take_odometry(self, source: str, msg: Odometry, now: float,
                       checked: bool = False) -> bool:

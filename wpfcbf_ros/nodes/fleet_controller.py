@@ -212,16 +212,12 @@ class FleetControllerLogic(NodeLogic):
         once: the poses are of one instant, so there is nothing to wait for.
         """
         takers = [m for m in self.members.values() if m.view.pose_source == 'fleet_poses']
-        if not takers:
+        # every taker checks (and counts a rejection); add() made their fleet_order one
+        if not takers or not all([m.accept_fleet_poses(msg) for m in takers]):
             return []
-        order = takers[0].view.fleet_order
-        if len(msg.poses) != len(order):
-            for member in takers:
-                member.reject(f'{FLEET_POSES_TOPIC} with {len(msg.poses)} poses for the '
-                              f'{len(order)} robots of fleet_order')
-            return []
-        for source, pose in zip(order, msg.poses, strict=True):
-            self._take(source, pose, now, lambda m: m.view.pose_source == 'fleet_poses')
+        chosen = set(takers)
+        for source, pose in zip(takers[0].view.fleet_order, msg.poses, strict=True):
+            self._take(source, pose, now, chosen.__contains__)
         return self._step_if_complete(now)
 
     def _take(self, source: str, msg: Odometry, now: float,

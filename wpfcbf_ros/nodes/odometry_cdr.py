@@ -28,12 +28,11 @@ pose covariance (36), linear (3) and angular (3) velocity, twist covariance (36)
 :func:`read_fleet_poses_cdr` reads the geometry_msgs/PoseArray of ``/fleet/poses`` likewise.
 """
 
-import math
 import struct
 from typing import Tuple
 
-from wpfcbf_ros.core.angles import yaw_from_quaternion
 from wpfcbf_ros.nodes.messages import FleetPoses, Odometry
+from wpfcbf_ros.nodes.wire import planar_odometry
 
 __all__ = ['read_fleet_poses_cdr', 'read_odometry_cdr']
 
@@ -98,8 +97,7 @@ def read_odometry_cdr(data: bytes) -> Odometry:
     x, y, _, qx, qy, qz, qw = pose_struct.unpack_from(data, pose)
     (v,) = double_struct.unpack_from(data, pose + _TWIST_FROM_POSE)
     (omega,) = double_struct.unpack_from(data, pose + _TWIST_FROM_POSE + 40)
-    return Odometry(stamp, x, y, yaw_from_quaternion(qx, qy, qz, qw), v, omega,
-                    math.sqrt(qx * qx + qy * qy + qz * qz + qw * qw))
+    return planar_odometry(stamp, x, y, qx, qy, qz, qw, v, omega)
 
 
 def read_fleet_poses_cdr(data: bytes) -> FleetPoses:
@@ -128,6 +126,5 @@ def read_fleet_poses_cdr(data: bytes) -> FleetPoses:
     poses = []
     for i in range(0, 7 * count, 7):
         x, y, _, qx, qy, qz, qw = values[i:i + 7]
-        poses.append(Odometry(stamp, x, y, yaw_from_quaternion(qx, qy, qz, qw), 0.0, 0.0,
-                              math.sqrt(qx * qx + qy * qy + qz * qz + qw * qw)))
+        poses.append(planar_odometry(stamp, x, y, qx, qy, qz, qw))
     return FleetPoses(stamp, tuple(poses))

@@ -30,10 +30,10 @@ from wpfcbf_ros.core.angles import quaternion_from_yaw, yaw_from_quaternion
 from wpfcbf_ros.nodes.messages import Marker, MARKER_KINDS, Odometry, PoseReset, Velocity
 
 __all__ = ['ODOM_FRAME', 'MessageLibrary', 'base_frame', 'fill_marker', 'fill_odometry',
-           'fill_parameter_value', 'fill_pose', 'fill_pose_reset', 'fill_twist', 'read_marker',
-           'read_odometry', 'read_parameter_value', 'read_pose', 'read_pose_reset',
-           'read_velocity',
-           'seconds_to_stamp', 'set_stamp', 'stamp_to_seconds']
+           'fill_parameter_value', 'fill_pose', 'fill_pose_reset', 'fill_twist',
+           'planar_odometry', 'read_marker', 'read_odometry', 'read_parameter_value', 'read_pose',
+           'read_pose_reset', 'read_velocity', 'seconds_to_stamp', 'set_stamp',
+           'stamp_to_seconds']
 
 _KIND_NAMES = {code: name for name, code in MARKER_KINDS.items()}
 
@@ -94,10 +94,7 @@ def fill_odometry(msg: Any, odom: Odometry, robot: str) -> Any:
     """Fill a nav_msgs/Odometry (frame ``odom``, child ``<robot>/base_link``); return it."""
     msg.header.frame_id = ODOM_FRAME
     msg.child_frame_id = base_frame(robot)
-    msg.pose.pose.position.x = odom.x
-    msg.pose.pose.position.y = odom.y
-    q = msg.pose.pose.orientation
-    q.x, q.y, q.z, q.w = quaternion_from_yaw(odom.phi)
+    fill_pose(msg.pose.pose, odom)
     msg.twist.twist.linear.x = odom.v
     msg.twist.twist.angular.z = odom.omega
     return msg
@@ -112,27 +109,30 @@ def fill_pose(msg: Any, odom: Odometry) -> Any:
     return msg
 
 
-def read_pose(msg: Any, stamp: float) -> Odometry:
-    """Return the planar pose of a geometry_msgs/Pose at ``stamp`` (read as odometry is)."""
-    q, p = msg.orientation, msg.position
-    return Odometry(stamp, p.x, p.y, yaw_from_quaternion(q.x, q.y, q.z, q.w), 0.0, 0.0,
-                    math.sqrt(q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w))
-
-
-def read_odometry(msg: Any) -> Odometry:
+def planar_odometry(stamp: float, x: float, y: float, qx: float, qy: float, qz: float,
+                    qw: float, v: float = 0.0, omega: float = 0.0) -> Odometry:
     """
-    Return the planar pose and velocity of a nav_msgs/Odometry, stamped by its header.
+    Return the planar odometry of a position and an orientation quaternion.
 
     The yaw comes from the quaternion, and the quaternion's length goes with it; a
     non-finite field stays non-finite, and a zero or non-unit quaternion is passed on as it is,
     for the receiver to reject (it never raises).
     """
-    q = msg.pose.pose.orientation
-    p = msg.pose.pose.position
-    return Odometry(stamp_to_seconds(msg.header.stamp), p.x, p.y,
-                    yaw_from_quaternion(q.x, q.y, q.z, q.w), msg.twist.twist.linear.x,
-                    msg.twist.twist.angular.z, math.sqrt(q.x * q.x + q.y * q.y + q.z * q.z +
-                                                         q.w * q.w))
+    return Odometry(stamp, x, y, yaw_from_quaternion(qx, qy, qz, qw), v, omega,
+                    math.sqrt(qx * qx + qy * qy + qz * qz + qw * qw))
+
+
+def read_pose(msg: Any, stamp: float) -> Odometry:
+    """Return the planar pose of a geometry_msgs/Pose at ``stamp`` (:func:`planar_odometry`)."""
+    q, p = msg.orientation, msg.position
+    return planar_odometry(stamp, p.x, p.y, q.x, q.y, q.z, q.w)
+
+
+def read_odometry(msg: Any) -> Odometry:
+    """Return the planar pose and velocity of a nav_msgs/Odometry, stamped by its header."""
+    q, p = msg.pose.pose.orientation, msg.pose.pose.position
+    return planar_odometry(stamp_to_seconds(msg.header.stamp), p.x, p.y, q.x, q.y, q.z, q.w,
+                           msg.twist.twist.linear.x, msg.twist.twist.angular.z)
 
 
 def fill_pose_reset(msg: Any, reset: PoseReset) -> Any:
