@@ -15,6 +15,7 @@
 """Multi-robot stalls: detection, the detour, the paper's behaviour when off, campaigns."""
 
 import math
+import pickle
 
 from hypothesis import given, settings, strategies as st
 import numpy as np
@@ -23,9 +24,12 @@ import pytest
 from wpfcbf_ros import FcbfController
 from wpfcbf_ros.cli.main import main as wpfcbf
 from wpfcbf_ros.constants import StallState
+from wpfcbf_ros.control.controller import barrier_from_parameters
 from wpfcbf_ros.control.deadlock import StallDetector
 from wpfcbf_ros.fleet.batch import FleetController
-from wpfcbf_ros.runs.campaign import random_layout, run_campaign
+from wpfcbf_ros.errors import ParameterError
+from wpfcbf_ros.runs.campaign import (CENTRE_CLEARANCE, LAYOUT_KAPPA, MIN_SEPARATION,
+                                      OMEGA_RANGE, random_layout, run_campaign, WALL_CLEARANCE)
 from wpfcbf_ros.runs.config import load_fleet_config
 from wpfcbf_ros.fleet.simulator import UnicycleFleet
 from wpfcbf_ros.nodes import SupervisorLogic
@@ -188,6 +192,53 @@ def test_campaign_layouts_follow_the_rules_and_reproduce():
     assert {'robots', 'layouts', 'seed', 'resolution', 'all_converged_rate', 'collisions',
             'wall_violations', 'worst_heading_ratio', 'converge_time'} <= set(first)
     assert first['resolution'] == 'on' and 0.0 <= first['all_converged_rate'] <= 1.0
+
+
+def _one_at_a_time(rng, robots, controller, attempts):
+    """Apply the layout rules one attempt at a time: what random_layout must give."""
+    barrier = barrier_from_parameters(controller.barrier)
+    xmin, xmax, ymin, ymax = controller.arena.bounds
+    band = barrier.abs_kappa / LAYOUT_KAPPA
+    poses = []
+    for _ in range(attempts):
+        pose = np.array([rng.uniform(xmin + WALL_CLEARANCE, xmax - WALL_CLEARANCE),
+                         rng.uniform(ymin + WALL_CLEARANCE, ymax - WALL_CLEARANCE),
+                         rng.uniform(-math.pi, math.pi)])
+        r = pose[:2] + controller.nid.l * np.array([math.cos(pose[2]), math.sin(pose[2])])
+        if np.hypot(*(r - barrier.polar_centre)) >= CENTRE_CLEARANCE and \
+                OMEGA_RANGE[0] * band <= float(barrier.omega(*r)) <= OMEGA_RANGE[1] * band and \
+                all(np.hypot(*(pose[:2] - q[:2])) >= MIN_SEPARATION for q in poses):
+            poses.append(pose)
+            if len(poses) == robots:
+                return np.array(poses)
+    return None
+
+
+@pytest.mark.parametrize('robots, attempts', [(6, 200000), (20, 200000), (20, 40),
+                                              (28, 200000), (40, 5000)])
+def test_layouts_drawn_in_batches_are_those_drawn_one_at_a_time(robots, attempts):
+    """The last two cross a batch: one places its fleet there, the other gives up there."""
+    base = ControllerParameters.from_values(next(iter(load_fleet_config().controllers.values())))
+    for seed in range(2):
+        expected, rng = _one_at_a_time(np.random.default_rng([seed, robots]), robots, base,
+                                       attempts), np.random.default_rng([seed, robots])
+        if expected is None:
+            with pytest.raises(ParameterError, match='could not place'):
+                random_layout(rng, robots, base, attempts)
+        else:
+            np.testing.assert_array_equal(random_layout(rng, robots, base, attempts), expected)
+            reference = np.random.default_rng([seed, robots])
+            _one_at_a_time(reference, robots, base, attempts)
+            assert rng.random() == reference.random()      # the generator is left alike
+
+
+def test_a_fleet_that_does_not_fit_is_refused_from_the_worker_processes(tmp_path, capsys):
+    error = pickle.loads(pickle.dumps(ParameterError('robots', 'could not place them')))
+    assert (error.name, error.reason, str(error)) == \
+        ('robots', 'could not place them', 'robots: could not place them')
+    assert wpfcbf(['campaign', '--robots', '60', '--layouts', '2', '--jobs', '2',
+                   '--out', str(tmp_path)]) == 2
+    assert 'could not place 60 robots under the layout rules' in capsys.readouterr().err
 
 
 @pytest.mark.parametrize('argv', [['--robots', '0', '--layouts', '1'],

@@ -14,6 +14,8 @@
 
 """Exception types of wpfcbf_ros; each subclasses a builtin so callers can catch either."""
 
+from typing import Any, Tuple
+
 __all__ = ['BagError', 'BarrierDomainError', 'ParameterError']
 
 
@@ -24,6 +26,10 @@ class ParameterError(ValueError):
         super().__init__(f'{name}: {message}')
         self.name = name
         self.reason = message
+
+    def __reduce__(self) -> Tuple[Any, ...]:
+        """Pickle as the name and the reason, so that an error in a worker reaches its caller."""
+        return type(self), (self.name, self.reason)
 
 
 class BarrierDomainError(ValueError):

@@ -57,6 +57,8 @@ LAYOUT_KAPPA = 1.22
 MIN_SEPARATION = 0.3
 CENTRE_CLEARANCE = 0.3
 WALL_CLEARANCE = 0.15
+#: Attempts :func:`random_layout` draws and screens at once.
+LAYOUT_BATCH = 4096
 
 
 def random_layout(rng: np.random.Generator, robots: int, controller: ControllerParameters,
@@ -64,7 +66,13 @@ def random_layout(rng: np.random.Generator, robots: int, controller: ControllerP
     """
     Draw initial poses (N, 3) by rejection sampling; raise if the constraints cannot be met.
 
-    ``controller`` gives G (``barrier.*``), ``nid.l`` and the arena (``arena.bounds``).
+    ``controller`` gives G (``barrier.*``), ``nid.l`` and the arena (``arena.bounds``). Each
+    attempt draws x, y and the heading, uniformly and in that order, and keeps the pose if its
+    virtual point is :data:`CENTRE_CLEARANCE` from the polar centre and in the Omega band
+    (:data:`OMEGA_RANGE`), and it is :data:`MIN_SEPARATION` from every pose kept so far. The
+    attempts are drawn :data:`LAYOUT_BATCH` at a time and screened together, so that a fleet
+    that does not fit fails in a second; the poses, and where ``rng`` is left, are those of
+    drawing the attempts one at a time.
     """
     barrier = barrier_from_parameters(controller.barrier)
     l = controller.nid.l  # noqa: E741
@@ -72,19 +80,40 @@ def random_layout(rng: np.random.Generator, robots: int, controller: ControllerP
     centre = np.array(barrier.polar_centre)
     band = barrier.abs_kappa / LAYOUT_KAPPA
     lowest, highest = OMEGA_RANGE[0] * band, OMEGA_RANGE[1] * band
-    poses: List[np.ndarray] = []
-    for _ in range(attempts):
-        pose = np.array([rng.uniform(xmin + WALL_CLEARANCE, xmax - WALL_CLEARANCE),
-                         rng.uniform(ymin + WALL_CLEARANCE, ymax - WALL_CLEARANCE),
-                         rng.uniform(-math.pi, math.pi)])
+    low = np.array([xmin + WALL_CLEARANCE, ymin + WALL_CLEARANCE, -math.pi])
+    high = np.array([xmax - WALL_CLEARANCE, ymax - WALL_CLEARANCE, math.pi])
+
+    def admissible(pose: np.ndarray) -> bool:
         r = pose[:2] + l * np.array([math.cos(pose[2]), math.sin(pose[2])])
-        if np.hypot(*(r - centre)) < CENTRE_CLEARANCE or not \
-                lowest <= float(barrier.omega(r[0], r[1])) <= highest:
-            continue
-        if all(np.hypot(*(pose[:2] - q[:2])) >= MIN_SEPARATION for q in poses):
-            poses.append(pose)
-            if len(poses) == robots:
-                return np.array(poses)
+        return bool(np.hypot(*(r - centre)) >= CENTRE_CLEARANCE and
+                    lowest <= float(barrier.omega(r[0], r[1])) <= highest)
+
+    poses: List[np.ndarray] = []
+    drawn = 0
+    while drawn < attempts:
+        state = rng.bit_generator.state
+        batch = rng.uniform(low, high, size=(min(LAYOUT_BATCH, attempts - drawn), 3))
+        r = batch[:, :2] + l * np.stack((np.cos(batch[:, 2]), np.sin(batch[:, 2])), axis=-1)
+        # a screen with room for rounding: every pose admissible() keeps passes it
+        margin = 1e-9 * (1.0 + highest)
+        omega = barrier.omega(r[:, 0], r[:, 1])
+        screened = np.flatnonzero((np.hypot(*(r - centre).T) >= CENTRE_CLEARANCE - 1e-9)
+                                  & (omega >= lowest - margin) & (omega <= highest + margin))
+        if poses:                   # too close to a pose kept already: never kept
+            kept = np.array(poses)[:, :2]
+            gaps = np.hypot(batch[screened, None, 0] - kept[:, 0],
+                            batch[screened, None, 1] - kept[:, 1]).min(axis=1)
+            screened = screened[gaps >= MIN_SEPARATION - 1e-9]
+        for k in screened:
+            pose = batch[k]
+            if admissible(pose) and \
+                    all(np.hypot(*(pose[:2] - q[:2])) >= MIN_SEPARATION for q in poses):
+                poses.append(pose)
+                if len(poses) == robots:
+                    rng.bit_generator.state = state    # and on past this batch's k + 1 attempts
+                    rng.uniform(low, high, size=(k + 1, 3))
+                    return np.array(poses)
+        drawn += len(batch)
     raise ParameterError('robots', f'could not place {robots} robots under the layout rules')
 
 
