@@ -17,6 +17,8 @@
 from collections import defaultdict
 import dataclasses
 from pathlib import Path
+import subprocess
+import sys
 
 import pytest
 
@@ -233,3 +235,12 @@ def test_the_robots_nodes_take_the_command_line_without_the_process_node_name():
             'qp.solver:=exact', '--', 'other']
     assert robot_arguments(argv) == ['--ros-args', '--params-file', 'a.yaml', '-r',
                                      '/robot_1/odom:=/mocap/1', '-p', 'qp.solver:=exact']
+
+
+def test_the_node_logics_start_without_scipy_spatial():
+    """A node's start-up loads no k-d tree: only the fleet step builds one, when it runs."""
+    code = ('import sys\nimport wpfcbf_ros.nodes\nimport wpfcbf_ros.fleet.batch\n'
+            'print("SPATIAL", "scipy.spatial" in sys.modules)')
+    out = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
+                         check=True).stdout
+    assert 'SPATIAL False' in out, out[-500:]

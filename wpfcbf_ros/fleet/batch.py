@@ -34,7 +34,6 @@ from dataclasses import dataclass
 from typing import Any, List, Mapping, Optional, Tuple
 
 import numpy as np
-from scipy.spatial import cKDTree
 
 from wpfcbf_ros.constants import (FEASIBILITY_TOLERANCE, QP_STATUSES, QpStatus, ROW_TOLERANCE,
                                   STALL_STATES, StallState)
@@ -129,6 +128,8 @@ class FleetController:
         safety = self.view.safety
         n = len(r)
         index = np.flatnonzero(finite)
+        # imported here: a process of one robot's controller never loads scipy.spatial
+        from scipy.spatial import cKDTree  # noqa: PLC0415
         pairs = cKDTree(r[index]).query_pairs(safety.neighbour_radius, output_type='ndarray')
         i, j = index[pairs[:, 0]], index[pairs[:, 1]]
         x, y = r[:, 0], r[:, 1]
