@@ -37,7 +37,9 @@ setup(
                       'matplotlib>=3.5', 'tqdm>=4.60'],
     extras_require={'test': ['pytest>=7', 'hypothesis>=6', 'quadprog>=0.1.11', 'cvxopt>=1.3',
                              'daqp>=0.5', 'cyclonedds>=11.0', 'rosbags>=0.11',
-                             'robotarium-python-simulator', 'dask[distributed]>=2023.1'],
+                             'robotarium-python-simulator', 'dask[distributed]>=2023.1',
+                             # pytest -n: the fast tier on every core
+                             'pytest-xdist>=3'],
                     'bench': ['quadprog>=0.1.11', 'cvxopt>=1.3', 'daqp>=0.5'],
                     'dds': ['cyclonedds>=11.0'],
                     # rosbag2 bags (MCAP storage) written and read with rosbags' Jazzy types.

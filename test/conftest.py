@@ -24,8 +24,9 @@ Test modules are collected by pytest itself, unless they hold a launch test that
 launch test, and a module that skips at import inside that plugin (no rclpy, no launch_testing)
 skips the whole session.
 
-Domains come from ``WPFCBF_TEST_DOMAINS`` (``FIRST-LAST``, default ``1-100``): give two test
-runs on one machine ranges that do not overlap, and neither hears the other.
+Domains come from ``WPFCBF_TEST_DOMAINS`` (``FIRST-LAST``, default ``1-100``), shared out
+between the workers of ``pytest -n``: give two test runs on one machine ranges that do not
+overlap, and neither hears the other.
 """
 
 import importlib

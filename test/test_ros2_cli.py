@@ -118,9 +118,15 @@ def _clean_exits(launch: Shell, count: int) -> None:
 
 @pytest.mark.parametrize('presses', [1, 3])
 def test_ros2_launch_converges_and_ctrl_c_ends_every_node_with_0(shells, presses):
+    """Once converged, Ctrl-C; three presses come while the robots still drive."""
     launch = shells('launch_case_study.sh')
     echo = shells('topic_echo_status.sh')
-    assert wait_for(lambda: _converged(echo), 240, step=0.5), launch.output[-4000:]
+
+    def driving() -> bool:
+        return "key: all_converged\n  value: 'false'" in echo.output and \
+            all(f'FCBF controller for robot_{i}' in launch.output for i in range(1, 7))
+    ready = (lambda: _converged(echo)) if presses == 1 else driving
+    assert wait_for(ready, 240, step=0.5), launch.output[-4000:]
     assert 'rejected input' not in launch.output, launch.output
     launch.ctrl_c(presses)
     assert launch.wait(90) == 0, launch.output[-4000:]

@@ -18,8 +18,9 @@ The case study with the fleet controller, in real rclpy processes (``controllers
 The node list is the launch file's with ``controllers='fleet'``: the simulator, one
 ``fleet_controller`` process and the supervisor, which switches each robot's stages through the
 parameter services of ``/<robot>/controller`` in that process. The six robots converge with no
-collision, and every process exits 0, with the poses from each robot's odometry or from
-``/fleet/poses``.
+collision, and every process exits 0, with the poses from ``/fleet/poses``. (The fleet
+controller on each robot's odometry runs in the documented ``ros2 launch`` tests: managed, and
+driving fake bases.)
 """
 
 from pathlib import Path
@@ -38,11 +39,10 @@ TIMEOUT = 150.0
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize('poses', ['odometry', 'fleet_poses'])
-def test_the_fleet_controller_drives_the_case_study_to_convergence(tmp_path, poses):
+def test_the_fleet_controller_drives_the_case_study_to_convergence(tmp_path):
     tree = yaml.safe_load(CONFIG.read_text())
     tree['/**/controller']['ros__parameters']['qp.solver'] = 'exact'   # the batched step
-    tree['/**/controller']['ros__parameters']['pose_source'] = poses
+    tree['/**/controller']['ros__parameters']['pose_source'] = 'fleet_poses'
     config = tmp_path / 'case_study.yaml'
     config.write_text(yaml.safe_dump(tree))
     plan = fleet_nodes(load_parameter_file(config), str(config), shutdown_on_converged=True,
