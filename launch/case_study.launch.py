@@ -17,7 +17,7 @@ The case study under ROS 2: the simulator, N namespaced controllers and the supe
 
     ros2 launch wpfcbf_ros case_study.launch.py [params_file:=FILE] [fleet:=FILE] [num_robots:=N]
         [sim:=true|false] [shutdown_on_converged:=true] [use_sim_time:=false]
-        [controllers:=per_robot|fleet] [managed:=true]
+        [controllers:=per_robot|fleet] [managed:=true] [pose_source:=odometry|fleet_poses]
 
 The nodes and their per-node values come from ``wpfcbf_ros.runs.launch_plan.fleet_nodes``, the
 one list that the in-process and DDS runs and the rclpy fleet test use too: robot names and
@@ -33,6 +33,8 @@ their initial poses and per-robot overrides come from it, written as a parameter
 node takes after ``params_file`` (so it wins), and its topic remappings go to every node.
 ``sim:=false`` starts no simulator: the robots are real, nothing publishes ``/clock`` and
 ``use_sim_time`` (which follows ``sim``) is false.
+``pose_source:=fleet_poses`` has every controller take the poses from ``/fleet/poses``
+(``controller_settings``: a parameter file after the others, whose blocks win).
 ``managed:=true`` starts every node as a lifecycle node (the ``*_managed`` executables) and
 brings each up as soon as it can: configure once its services answer, activate once configured.
 """
@@ -52,7 +54,7 @@ from launch_ros.substitutions import FindPackageShare
 from lifecycle_msgs.msg import Transition
 
 from wpfcbf_ros.params.fleet_description import load_fleet_description, write_parameter_file
-from wpfcbf_ros.runs.launch_plan import CONTROLLERS, described, fleet_nodes
+from wpfcbf_ros.runs.launch_plan import CONTROLLERS, controller_settings, described, fleet_nodes
 from wpfcbf_ros.params.yaml_file import load_parameter_file
 
 
@@ -74,14 +76,19 @@ def launch_fleet(context: LaunchContext):
                        count, shutdown, _flag(context, 'use_sim_time'),
                        LaunchConfiguration('controllers').perform(context),
                        _flag(context, 'sim'), _flag(context, 'managed'))
+    settings = controller_settings(plan, LaunchConfiguration('pose_source').perform(context))
     files = [params_file]
     remappings = []
+    folder = tempfile.mkdtemp(prefix='wpfcbf_fleet_') \
+        if description is not None or settings else ''
     if description is not None:
-        folder = tempfile.mkdtemp(prefix='wpfcbf_fleet_')
         files.append(str(write_parameter_file(description.parameter_blocks(),
                                               f'{folder}/fleet.params.yaml',
                                               [f'the fleet description {fleet}'])))
         remappings = description.remappings()
+    if settings:
+        files.append(str(write_parameter_file(settings, f'{folder}/launch.params.yaml',
+                                              ['what the launch line sets'])))
     # Every node with its namespace ('/' at the root), so that launch_ros writes its values
     # under the node's own name: with no namespace it would write them under /**, before the
     # file's node-named blocks in rcl's order, and they would lose to those.
@@ -138,5 +145,10 @@ def generate_launch_description() -> LaunchDescription:
         DeclareLaunchArgument('managed', default_value='false',
                               description='run every node as a lifecycle node, brought up '
                                           'through configure and activate'),
+        DeclareLaunchArgument('pose_source', default_value='',
+                              description='every controller\'s pose_source: odometry, or '
+                                          'fleet_poses (every pose in one /fleet/poses message, '
+                                          'which the simulator publishes); empty: as the '
+                                          'parameter file says'),
         OpaqueFunction(function=launch_fleet),
     ])

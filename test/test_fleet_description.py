@@ -23,10 +23,11 @@ from wpfcbf_ros.cli.main import main as wpfcbf
 from wpfcbf_ros.errors import ParameterError
 from wpfcbf_ros.params.fleet_description import (load_fleet_description,
                                                  parse_fleet_description)
-from wpfcbf_ros.params.yaml_file import load_parameter_file
+from wpfcbf_ros.params.schema import CONTROLLER
+from wpfcbf_ros.params.yaml_file import load_parameter_file, merge_sources, node_overrides
 from wpfcbf_ros.robotarium.export import export_submission
 from wpfcbf_ros.runs.config import load_fleet_config, write_described_parameters
-from wpfcbf_ros.runs.launch_plan import described, fleet_nodes
+from wpfcbf_ros.runs.launch_plan import controller_settings, described, fleet_nodes
 
 ROOT = Path(__file__).resolve().parents[1]
 CASE_STUDY = ROOT / 'config' / 'case_study.yaml'
@@ -79,6 +80,25 @@ def test_the_description_wins_over_the_parameter_file(three, tmp_path):
     # without a description the file's fleet, as before (which has no robot alpha)
     with pytest.raises(ParameterError, match='block /alpha/controller'):
         load_fleet_config(params)
+
+
+def test_the_launch_lines_pose_source_wins_over_the_file_and_the_description(tmp_path):
+    path = tmp_path / 'poses.fleet.yaml'
+    path.write_text(THREE.replace('odom_timeout: 0.25}',
+                                  'odom_timeout: 0.25, pose_source: odometry}'))
+    blocks = described(load_parameter_file(CASE_STUDY), load_fleet_description(path))
+    assert node_overrides(blocks, '/alpha/controller', CONTROLLER).get('pose_source') == \
+        'odometry'
+    for controllers in ('per_robot', 'fleet'):
+        plan = fleet_nodes(blocks, str(path), 2, controllers=controllers)
+        launched = merge_sources([blocks, controller_settings(plan, 'fleet_poses')])
+        for robot in ('alpha', 'robot_2'):
+            assert node_overrides(launched, f'/{robot}/controller', CONTROLLER)[
+                'pose_source'] == 'fleet_poses'
+        assert 'pose_source' not in node_overrides(launched, '/robot_1/controller', CONTROLLER)
+        assert controller_settings(plan, '') == {}
+        with pytest.raises(ParameterError, match='pose_source: expected one of'):
+            controller_settings(plan, 'mocap')
 
 
 def test_a_description_of_the_first_robots_only(three):
@@ -214,7 +234,7 @@ def test_sim_false_launches_no_simulator(three, controllers, executables, manage
     launched = _launched(case_study.launch_fleet, params_file=str(CASE_STUDY),
                          fleet=str(three), num_robots='', sim='false', use_sim_time='false',
                          shutdown_on_converged='false', controllers=controllers,
-                         managed=managed)
+                         managed=managed, pose_source='')
     assert launched == [f'{name}{suffix}' for name in executables]
 
 

@@ -266,6 +266,16 @@ def test_ros2_launch_of_a_fleet_description_converges_and_exits_0(shells):
     _clean_exits(launch, 5)
 
 
+def test_ros2_launch_of_the_fleet_controller_on_fleet_poses_converges_and_exits_0(shells):
+    launch = shells('launch_fleet_poses.sh')
+    assert launch.wait(240) == 0, launch.output[-4000:]
+    log = launch.output
+    assert 'every robot converged' in log, log[-4000:]
+    assert all(f'FCBF controller for robot_{i}' in log for i in (1, 2, 3)), log[-4000:]
+    assert log.count('poses from /fleet/poses') == 3, log[-4000:]
+    _clean_exits(launch, 3)
+
+
 #: The description of docs/tutorials/real-robots.md: two bases behind diff_drive_controller.
 REAL_ROBOTS = """\
 cmd_vel_stamped: true

@@ -30,17 +30,19 @@ the file's, and the plan reads the robots from the result as from any file.
 from dataclasses import dataclass, replace
 from pathlib import Path
 import sys
-from typing import Any, Dict, List, Optional
+from typing import Any, Dict, List, Optional, Sequence
 
 import yaml
 
 from wpfcbf_ros.errors import ParameterError
+from wpfcbf_ros.nodes.topics import controller_fqn
 from wpfcbf_ros.params.fleet_description import FleetDescription
-from wpfcbf_ros.params.schema import SIMULATOR
+from wpfcbf_ros.params.schema import CONTROLLER, SIMULATOR
+from wpfcbf_ros.params.validate import validate_parameters
 from wpfcbf_ros.params.yaml_file import merge_sources, node_overrides, ParameterFile
 
 __all__ = ['CONTROLLERS', 'MANAGED_SUFFIX', 'SIMULATOR_FQN', 'SUPERVISOR_FQN', 'NodeLaunch',
-           'controller_values', 'described', 'fleet_nodes', 'managed_nodes']
+           'controller_settings', 'controller_values', 'described', 'fleet_nodes', 'managed_nodes']
 
 SIMULATOR_FQN = '/unicycle_sim'
 SUPERVISOR_FQN = '/supervisor'
@@ -111,6 +113,29 @@ def controller_values(robot: str, robots: List[str], use_sim_time: bool) -> Dict
     """
     return {'robot_name': robot, 'neighbours': [n for n in robots if n != robot],
             'fleet_order': list(robots), 'use_sim_time': use_sim_time}
+
+
+def controller_settings(plan: Sequence[NodeLaunch], pose_source: str = '') -> ParameterFile:
+    """
+    Return what the launch line sets for the controllers of ``plan``, as parameter-file blocks.
+
+    ``pose_source`` (empty: each controller's from the parameter file) in a block of each
+    ``/<robot>/controller`` the plan starts (in a process of its own or in the fleet
+    controller's). A launch passes these after the parameter file and the fleet description,
+    and node-named blocks, so they win over both: rcl takes a node's blocks in the order their
+    names first appear, and a ``/**/controller`` block would lose to a robot's own.
+
+    Raises
+    ------
+    ParameterError
+        ``pose_source`` is not one of the parameter's choices.
+
+    """
+    if not pose_source:
+        return {}
+    validate_parameters(CONTROLLER, {'pose_source': pose_source})
+    robots = next(spec for spec in plan if spec.fqn == SUPERVISOR_FQN).values['robots']
+    return {controller_fqn(robot): {'pose_source': pose_source} for robot in robots}
 
 
 def described(blocks: ParameterFile, description: Optional[FleetDescription],
