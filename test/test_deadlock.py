@@ -16,6 +16,8 @@
 
 import math
 import pickle
+import subprocess
+import sys
 
 from hypothesis import given, settings, strategies as st
 import numpy as np
@@ -232,13 +234,16 @@ def test_layouts_drawn_in_batches_are_those_drawn_one_at_a_time(robots, attempts
             assert rng.random() == reference.random()      # the generator is left alike
 
 
-def test_a_fleet_that_does_not_fit_is_refused_from_the_worker_processes(tmp_path, capsys):
+def test_a_fleet_that_does_not_fit_is_refused_from_the_worker_processes(tmp_path):
     error = pickle.loads(pickle.dumps(ParameterError('robots', 'could not place them')))
     assert (error.name, error.reason, str(error)) == \
         ('robots', 'could not place them', 'robots: could not place them')
-    assert wpfcbf(['campaign', '--robots', '60', '--layouts', '2', '--jobs', '2',
-                   '--out', str(tmp_path)]) == 2
-    assert 'could not place 60 robots under the layout rules' in capsys.readouterr().err
+    # its own process: the workers are forked, which a test runner's threads make unsafe
+    run = subprocess.run([sys.executable, '-m', 'wpfcbf_ros', 'campaign', '--robots', '60',
+                          '--layouts', '2', '--jobs', '2', '--out', str(tmp_path)],
+                         capture_output=True, text=True, timeout=120, check=False)
+    assert run.returncode == 2, run.stderr[-2000:]
+    assert 'could not place 60 robots under the layout rules' in run.stderr
 
 
 @pytest.mark.parametrize('argv', [['--robots', '0', '--layouts', '1'],
