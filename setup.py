@@ -76,6 +76,7 @@ setup(
             'fleet_controller_managed = wpfcbf_ros.cli.executables:fleet_controller_managed',
             'unicycle_sim_managed = wpfcbf_ros.cli.executables:unicycle_sim_managed',
             'supervisor_managed = wpfcbf_ros.cli.executables:supervisor_managed',
+            'goal_planner_managed = wpfcbf_ros.cli.executables:goal_planner_managed',
         ],
     },
 )

@@ -36,8 +36,8 @@ from rclpy.parameter import Parameter  # noqa: E402
 from std_srvs.srv import SetBool  # noqa: E402
 
 from wpfcbf_ros.ros.managed import (INACTIVE_REASON, ManagedControllerNode,  # noqa: E402
-                                    ManagedFleetControllerNode, ManagedSupervisorNode,
-                                    ManagedUnicycleSimNode)
+                                    ManagedFleetControllerNode, ManagedGoalPlannerNode,
+                                    ManagedSupervisorNode, ManagedUnicycleSimNode)
 
 ROBOTS = ['robot_1', 'robot_2']
 
@@ -262,6 +262,30 @@ def test_a_managed_simulator_and_supervisor_publish_only_while_active(
     before = len(heard)
     spin_for(executor, 1.0)
     assert len(heard) == before
+
+
+def test_a_managed_goal_planner_drives_only_while_active_and_stops_with_a_zero_nominal(
+        executor):
+    added(executor, ManagedGoalPlannerNode(namespace='robot_1', parameter_overrides=[
+        Parameter('goal', value=[0.8, 0.0])]))
+    helper = added(executor, rclpy.create_node('helper'))
+    lifecycle = Lifecycle(executor, helper, '/robot_1/goal_planner')
+    robot = Robot(helper, 'robot_1', -0.5)
+    nominal: list = []
+    helper.create_subscription(Twist, '/robot_1/cmd_vel_nominal', nominal.append, 10)
+    assert lifecycle.change(Transition.TRANSITION_CONFIGURE)
+    drive(executor, [robot], lambda: False, timeout=1.0)
+    assert nominal == [] and lifecycle.state == 'inactive'
+    assert lifecycle.change(Transition.TRANSITION_ACTIVATE)
+    assert drive(executor, [robot], lambda: sum(moving(c) for c in nominal) >= 3)
+    assert lifecycle.change(Transition.TRANSITION_DEACTIVATE)
+    spin_for(executor, 0.3)
+    assert not moving(nominal[-1])              # the last word: stop
+    before = len(nominal)
+    drive(executor, [robot], lambda: False, timeout=1.0)
+    assert len(nominal) == before
+    assert lifecycle.change(Transition.TRANSITION_INACTIVE_SHUTDOWN)
+    assert lifecycle.state == 'finalized'
 
 
 def test_a_transition_that_raises_leaves_the_controller_unconfigured_and_reusable(

@@ -15,8 +15,8 @@
 """
 The console scripts of the ROS 2 executables (``controller``, ``goal_planner``, ...).
 
-The controller, fleet controller, simulator and supervisor each have a managed (lifecycle)
-twin, ``controller_managed`` and so on (:mod:`wpfcbf_ros.ros.managed`).
+The controller, fleet controller, simulator, supervisor and goal planner each have a managed
+(lifecycle) twin, ``controller_managed`` and so on (:mod:`wpfcbf_ros.ros.managed`).
 
 They run the rclpy executables of :mod:`wpfcbf_ros.ros.entry`. Where ROS 2 is not installed
 (pip only, or Python other than 3.11 without ``/opt/ros/jazzy``) they stop with one line saying
@@ -27,8 +27,8 @@ import sys
 from typing import NoReturn
 
 __all__ = ['controller', 'controller_managed', 'fleet_controller', 'fleet_controller_managed',
-           'goal_planner', 'supervisor', 'supervisor_managed', 'unicycle_sim',
-           'unicycle_sim_managed']
+           'goal_planner', 'goal_planner_managed', 'supervisor', 'supervisor_managed',
+           'unicycle_sim', 'unicycle_sim_managed']
 
 #: Top-level modules that only a ROS 2 install provides.
 ROS_MODULES = ('rclpy', 'rcl_interfaces', 'builtin_interfaces', 'std_msgs', 'geometry_msgs',
@@ -94,3 +94,8 @@ def unicycle_sim_managed() -> NoReturn:
 def supervisor_managed() -> NoReturn:
     """Run the supervisor as a lifecycle node (``supervisor_managed``)."""
     _run('supervisor_managed')
+
+
+def goal_planner_managed() -> NoReturn:
+    """Run the goal planner as a lifecycle node (``goal_planner_managed``)."""
+    _run('goal_planner_managed')

@@ -106,6 +106,10 @@ class GoalPlannerLogic(NodeLogic):
         v, omega = go_to_goal(self.pose, self.view)
         return [(cmd_vel_nominal_topic(self.robot), Velocity(now, v, omega))]
 
+    def stop(self, now: float) -> List[Publication]:
+        """Return a zero nominal command: the planner stops driving its robot."""
+        return [(cmd_vel_nominal_topic(self.robot), Velocity(now, 0.0, 0.0))]
+
     def set_parameters(self, values: Mapping[str, Any], strict: bool = False) -> SetResult:
         """Validate and apply parameters atomically; on failure keep the old ones."""
         try:

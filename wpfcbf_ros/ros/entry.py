@@ -37,6 +37,7 @@ EXECUTABLES = {
     'fleet_controller_managed': 'wpfcbf_ros.ros.managed:fleet_controller',
     'unicycle_sim_managed': 'wpfcbf_ros.ros.managed:unicycle_sim',
     'supervisor_managed': 'wpfcbf_ros.ros.managed:supervisor',
+    'goal_planner_managed': 'wpfcbf_ros.ros.managed:goal_planner',
 }
 
 

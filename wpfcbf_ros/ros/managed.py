@@ -13,8 +13,9 @@
 # limitations under the License.
 
 """
-Managed (lifecycle) nodes: ``controller_managed``, ``fleet_controller_managed``, ...
+Managed (lifecycle) nodes: ``controller_managed``, ``fleet_controller_managed`` and the others.
 
+``supervisor_managed``, ``unicycle_sim_managed`` and ``goal_planner_managed`` complete the set.
 Each is its unmanaged node (:mod:`~wpfcbf_ros.ros.controller_node` and the others) built in the
 steps of the ROS 2 node lifecycle, so that both behave the same once active:
 
@@ -31,7 +32,8 @@ steps of the ROS 2 node lifecycle, so that both behave the same once active:
   subscriptions and timers created, and what the logic publishes at start published.
 - **deactivate**: the logic's subscriptions and timers destroyed, the node's other timers
   cancelled, a zero command published for each robot a controller drives (its status says
-  why), then publishers disabled: nothing more is published.
+  why; the goal planner publishes a zero nominal command), then publishers disabled: nothing
+  more is published.
 - **cleanup**: everything configure created is destroyed and the logic dropped.
   **shutdown**: deactivate and cleanup as the state requires; the process then exits (code 0).
   A transition that raises ends in **on_error**, which does what cleanup does.
@@ -47,18 +49,19 @@ from rclpy.node import Node
 
 from wpfcbf_ros.errors import ParameterError
 from wpfcbf_ros.nodes.logic import Publication
-from wpfcbf_ros.params.schema import CONTROLLER, FLEET_CONTROLLER, ParamSpec, SIMULATOR, \
-    SUPERVISOR
+from wpfcbf_ros.params.schema import CONTROLLER, FLEET_CONTROLLER, GOAL_PLANNER, ParamSpec, \
+    SIMULATOR, SUPERVISOR
 from wpfcbf_ros.ros.controller_node import ControllerNode
 from wpfcbf_ros.ros.fleet_controller_node import FleetControllerNode, RobotControllerNode
+from wpfcbf_ros.ros.goal_planner_node import GoalPlannerNode
 from wpfcbf_ros.ros.parameters import declare_from_schema
 from wpfcbf_ros.ros.shell import LogicNode, run, StartError
 from wpfcbf_ros.ros.supervisor_node import SupervisorNode
 from wpfcbf_ros.ros.unicycle_sim_node import UnicycleSimNode
 
-__all__ = ['ManagedControllerNode', 'ManagedFleetControllerNode',
+__all__ = ['ManagedControllerNode', 'ManagedFleetControllerNode', 'ManagedGoalPlannerNode',
            'ManagedNode', 'ManagedSupervisorNode', 'ManagedUnicycleSimNode', 'controller',
-           'fleet_controller', 'supervisor', 'unicycle_sim']
+           'fleet_controller', 'goal_planner', 'supervisor', 'unicycle_sim']
 
 #: What a deactivated controller's status gives as the reason of its zero command.
 INACTIVE_REASON = 'inactive (lifecycle): the node was deactivated'
@@ -407,6 +410,18 @@ class ManagedUnicycleSimNode(ManagedNode, UnicycleSimNode):
     schema = SIMULATOR
 
 
+class ManagedGoalPlannerNode(ManagedNode, GoalPlannerNode):
+    """``goal_planner_managed``: :class:`GoalPlannerNode` as a lifecycle node."""
+
+    unmanaged = GoalPlannerNode
+    default_name = 'goal_planner'
+    schema = GOAL_PLANNER
+
+    def halt(self, now: float) -> List[Publication]:
+        """Return a zero nominal command: the filtering controller stops the robot at once."""
+        return self.logic.stop(now)
+
+
 def _run(node_class: Type[ManagedNode]) -> None:
     run(node_class, finished=lambda node: node.ended(), name=node_class.default_name)
 
@@ -429,3 +444,8 @@ def supervisor() -> None:
 def unicycle_sim() -> None:
     """Run ``unicycle_sim_managed`` until SIGINT, SIGTERM or its shutdown transition."""
     _run(ManagedUnicycleSimNode)
+
+
+def goal_planner() -> None:
+    """Run ``goal_planner_managed`` until SIGINT, SIGTERM or its shutdown transition."""
+    _run(ManagedGoalPlannerNode)
