@@ -16,6 +16,10 @@
 
 import importlib
 import json
+import os
+import threading
+import time
+import warnings
 
 import numpy as np
 import pytest
@@ -77,6 +81,21 @@ def test_two_jobs_give_the_same_campaign_as_one(config, serial):
 
 
 @pytest.mark.slow
+def _parent(_task):
+    return os.getppid()
+
+
+def test_workers_start_from_a_fork_server_not_from_a_fork_of_this_process():
+    """Forking this process while another thread holds a lock could deadlock the child."""
+    worker = threading.Thread(target=time.sleep, args=(1.0,))   # a thread, as tqdm's
+    worker.start()
+    with warnings.catch_warnings():
+        warnings.simplefilter('error', DeprecationWarning)   # Python 3.12: fork with threads
+        parents = executors.run_tasks(_parent, [0, 1, 2], jobs=2)
+    worker.join()
+    assert os.getpid() not in parents
+
+
 def test_a_dask_cluster_on_loopback_gives_the_same_campaign(config, serial):
     try:
         import distributed  # noqa: PLC0415 (an optional dependency)

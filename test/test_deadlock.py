@@ -238,7 +238,7 @@ def test_a_fleet_that_does_not_fit_is_refused_from_the_worker_processes(tmp_path
     error = pickle.loads(pickle.dumps(ParameterError('robots', 'could not place them')))
     assert (error.name, error.reason, str(error)) == \
         ('robots', 'could not place them', 'robots: could not place them')
-    # its own process: the workers are forked, which a test runner's threads make unsafe
+    # as a user runs it: the exit code, and the one line on stderr
     run = subprocess.run([sys.executable, '-m', 'wpfcbf_ros', 'campaign', '--robots', '60',
                           '--layouts', '2', '--jobs', '2', '--out', str(tmp_path)],
                          capture_output=True, text=True, timeout=120, check=False)

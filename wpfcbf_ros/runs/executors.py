@@ -15,13 +15,16 @@
 """
 Run independent tasks in worker processes or on a Dask cluster, results in task order.
 
-Local runs use the standard library's :class:`concurrent.futures.ProcessPoolExecutor`; runs
-beyond one machine use a running Dask ``distributed`` scheduler (the ``cluster`` extra), whose
-workers must be able to import :mod:`wpfcbf_ros`. Either way the results come back in the order
+Local runs use the standard library's :class:`concurrent.futures.ProcessPoolExecutor`, its
+workers forked from a fork server (:func:`_worker_context`); runs beyond one machine use a
+running Dask ``distributed`` scheduler (the ``cluster`` extra), whose workers must be able to
+import :mod:`wpfcbf_ros`. Either way the results come back in the order
 of the tasks, so they do not depend on where or how many at a time the tasks ran.
 """
 
 from concurrent.futures import as_completed, ProcessPoolExecutor
+import multiprocessing
+from multiprocessing.context import BaseContext
 from typing import Any, Callable, List, Optional, Sequence
 
 from wpfcbf_ros.optional import import_optional
@@ -41,13 +44,30 @@ def _local(fn: Callable[[Any], Any], tasks: Sequence[Any], jobs: int,
             results[k] = fn(task)
             done(k, results[k])
         return results
-    with ProcessPoolExecutor(max_workers=max(1, min(jobs, len(tasks)))) as pool:
+    with ProcessPoolExecutor(max_workers=max(1, min(jobs, len(tasks))),
+                             mp_context=_worker_context(fn)) as pool:
         futures = {pool.submit(fn, task): k for k, task in enumerate(tasks)}
         for future in as_completed(futures):
             k = futures[future]
             results[k] = future.result()
             done(k, results[k])
     return results
+
+
+def _worker_context(fn: Callable[[Any], Any]) -> Optional[BaseContext]:
+    """
+    Return how the worker processes start: from a fork server where the platform has one.
+
+    A fork of this process could deadlock in the child, where another thread (a progress bar's,
+    the middleware's) held a lock at the fork; the fork server is a process of one thread,
+    which imports ``fn``'s module once and forks each worker from there. Elsewhere (Windows)
+    the platform's default, which spawns.
+    """
+    if 'forkserver' not in multiprocessing.get_all_start_methods():
+        return None
+    context = multiprocessing.get_context('forkserver')
+    context.set_forkserver_preload([fn.__module__])
+    return context
 
 
 def _dask(fn: Callable[[Any], Any], tasks: Sequence[Any], address: str,
