@@ -80,7 +80,6 @@ def test_two_jobs_give_the_same_campaign_as_one(config, serial):
     assert without_wall_time(parallel) == without_wall_time(serial)
 
 
-@pytest.mark.slow
 def _parent(_task):
     return os.getppid()
 
@@ -96,6 +95,7 @@ def test_workers_start_from_a_fork_server_not_from_a_fork_of_this_process():
     assert os.getpid() not in parents
 
 
+@pytest.mark.slow
 def test_a_dask_cluster_on_loopback_gives_the_same_campaign(config, serial):
     try:
         import distributed  # noqa: PLC0415 (an optional dependency)

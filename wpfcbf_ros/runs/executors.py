@@ -18,8 +18,8 @@ Run independent tasks in worker processes or on a Dask cluster, results in task 
 Local runs use the standard library's :class:`concurrent.futures.ProcessPoolExecutor`, its
 workers forked from a fork server (:func:`_worker_context`); runs beyond one machine use a
 running Dask ``distributed`` scheduler (the ``cluster`` extra), whose workers must be able to
-import :mod:`wpfcbf_ros`. Either way the results come back in the order
-of the tasks, so they do not depend on where or how many at a time the tasks ran.
+import :mod:`wpfcbf_ros`. Either way the results come back in the order of the tasks, so they
+do not depend on where or how many at a time the tasks ran.
 """
 
 from concurrent.futures import as_completed, ProcessPoolExecutor
