@@ -46,4 +46,6 @@ def test_every_managed_executable_is_installed_and_runs_a_function_of_ros_manage
         if name.endswith('_managed'):
             assert target == f'wpfcbf_ros.ros.managed:{name.removesuffix("_managed")}'
             assert name.removesuffix('_managed') in EXECUTABLES
-    assert sum(name.endswith('_managed') for name in EXECUTABLES) == 4
+    # every node has its managed twin
+    assert {n.removesuffix('_managed') for n in EXECUTABLES if n.endswith('_managed')} == \
+        {n for n in EXECUTABLES if not n.endswith('_managed')}
