@@ -82,6 +82,7 @@ def random_layout(rng: np.random.Generator, robots: int, controller: ControllerP
     lowest, highest = OMEGA_RANGE[0] * band, OMEGA_RANGE[1] * band
     low = np.array([xmin + WALL_CLEARANCE, ymin + WALL_CLEARANCE, -math.pi])
     high = np.array([xmax - WALL_CLEARANCE, ymax - WALL_CLEARANCE, math.pi])
+    margin = 1e-9 * (1.0 + highest)     # the batch screen's room for rounding
 
     def admissible(pose: np.ndarray) -> bool:
         r = pose[:2] + l * np.array([math.cos(pose[2]), math.sin(pose[2])])
@@ -95,7 +96,6 @@ def random_layout(rng: np.random.Generator, robots: int, controller: ControllerP
         batch = rng.uniform(low, high, size=(min(LAYOUT_BATCH, attempts - drawn), 3))
         r = batch[:, :2] + l * np.stack((np.cos(batch[:, 2]), np.sin(batch[:, 2])), axis=-1)
         # a screen with room for rounding: every pose admissible() keeps passes it
-        margin = 1e-9 * (1.0 + highest)
         omega = barrier.omega(r[:, 0], r[:, 1])
         screened = np.flatnonzero((np.hypot(*(r - centre).T) >= CENTRE_CLEARANCE - 1e-9)
                                   & (omega >= lowest - margin) & (omega <= highest + margin))
