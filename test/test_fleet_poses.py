@@ -109,3 +109,34 @@ def test_a_fleet_controller_refuses_two_orders_of_the_poses():
                              'fleet_order': ['r', 'a', 'b']})
     with pytest.raises(ParameterError, match='fleet_order: expected the same order'):
         fleet.add(other)
+
+
+def _member(name, others):
+    return ControllerLogic({**FLEET, 'robot_name': name, 'neighbours': others})
+
+
+def test_a_fleet_controllers_members_take_the_poses_as_their_own_controllers_would():
+    names = {'a': ['r', 'b'], 'r': ['a', 'b'], 'b': ['a', 'r']}
+    fleet = FleetControllerLogic([_member(n, others) for n, others in names.items()])
+    alone = {n: _member(n, others) for n, others in names.items()}
+    nan = float('nan')
+
+    def poses(*stamps, bad=None):
+        return FleetPoses(stamps[0], tuple(
+            Odometry(stamp, nan if n == bad else POSES[n][0], *POSES[n][1:])
+            for n, stamp in zip(ORDER, stamps, strict=True)))
+    for msg, now in [(poses(0.1, 0.1, 0.1), 0.1),
+                     (poses(0.1, 0.2, 0.2), 0.2),          # a duplicate of a's
+                     (poses(0.3, 0.25, 0.1), 0.3),         # b's out of order
+                     (poses(0.4, 0.4, 0.4, bad='r'), 0.4),  # r's not finite
+                     (poses(5.0, 0.5, 0.5), 0.5)]:         # a's in the future
+        fleet.subscriptions()[FLEET_POSES_TOPIC](msg, now)
+        for ctl in alone.values():
+            ctl.subscriptions()[FLEET_POSES_TOPIC](msg, now)
+        for n, ctl in alone.items():
+            member = fleet.members[n]
+            assert member.rejected == ctl.rejected
+            assert all(member.pose_of(m) == ctl.pose_of(m) for m in ORDER)
+    assert {reason for ctl in alone.values() for reason in ctl.rejected} == {
+        'duplicate odometry from a', 'odometry out of order from b',
+        'non-finite odometry from r', 'odometry stamped in the future from a'}

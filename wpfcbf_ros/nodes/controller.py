@@ -21,7 +21,7 @@ The rclpy executable is :mod:`wpfcbf_ros.ros.controller_node`; over DDS it is
 
 from dataclasses import dataclass, replace
 import math
-from typing import Any, Dict, List, Mapping, Optional, Tuple
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -238,11 +238,34 @@ class ControllerLogic(NodeLogic):
 
         The own pose then does what the own odometry does (:meth:`odom_callback`).
         """
-        if not self.accept_fleet_poses(msg):
+        if not self.accept_fleet_poses(msg) or not self.take_fleet_poses(msg.poses, now) or \
+                not self.triggered(now):
             return []
+        return self._compute(now)
+
+    def take_fleet_poses(self, poses: Sequence[Odometry], now: float,
+                         checked: Optional[Sequence[bool]] = None) -> bool:
+        """
+        Take the neighbours' poses of ``/fleet/poses``, then the own; return whether it took that.
+
+        Each pose is taken as :meth:`take_odometry` takes its robot's odometry; ``checked[i]``:
+        the caller found no :func:`odometry_problem` in ``poses[i]``. A pose that passes those
+        checks is stored here without a call per pose (the fleet controller's members take N
+        poses each per step); any other goes through :meth:`take_odometry`, which counts why.
+        """
+        stamps, kept = self._stamps, self._poses
+        timeout = self.view.odom_timeout
         for other, i in self._fleet_index:
-            self.take_odometry(other, msg.poses[i], now)
-        return self.odom_callback(msg.poses[self._own_index], now)
+            msg = poses[i]
+            if checked is not None and checked[i] and \
+                    _stamp_problem(msg.stamp, stamps.get(other, -math.inf), now, timeout) is None:
+                stamps[other] = msg.stamp
+                kept[other] = (msg.x, msg.y, msg.phi)
+            else:
+                self.take_odometry(other, msg, now, checked is not None and checked[i])
+        own = self._own_index
+        return self.take_odometry(self.robot, poses[own], now,
+                                  checked is not None and checked[own])
 
     def accept_fleet_poses(self, msg: FleetPoses) -> bool:
         """Return whether ``msg`` has a pose for each robot of ``fleet_order``; count it if not."""
@@ -385,12 +408,9 @@ class ControllerLogic(NodeLogic):
         """
         reason = None if checked else odometry_problem(msg)
         if reason is None:
-            last = self._stamps.get(source, -math.inf)
-            if msg.stamp > now + self.view.odom_timeout:
-                reason = 'odometry stamped in the future'
-            elif msg.stamp <= last <= now:
-                reason = 'duplicate odometry' if msg.stamp == last else 'odometry out of order'
-            else:
+            reason = _stamp_problem(msg.stamp, self._stamps.get(source, -math.inf), now,
+                                    self.view.odom_timeout)
+            if reason is None:
                 self._stamps[source] = msg.stamp
                 return True
         self.reject(f'{reason} from {source}')
@@ -489,11 +509,12 @@ class ControllerLogic(NodeLogic):
         actuator = v.actuator
         speed = virtual_point_speed(actuator.model, actuator.max_linear_speed,
                                     actuator.base_length, actuator.max_angular_speed, v.nid.l)
-        own = self._stamps[self.robot]
-        ages = [max(0.0, own - self._stamps[n]) for n in names]
-        self.stale = tuple(n for n, age in zip(names, ages, strict=True)
-                           if age > STALE_PERIODS / v.rate_hz)
-        lost = [n for n, age in zip(names, ages, strict=True) if age > v.neighbour_timeout]
+        stamps = self._stamps
+        own = stamps[self.robot]
+        ages = [max(0.0, own - stamps[n]) for n in names]
+        stale, timeout = STALE_PERIODS / v.rate_hz, v.neighbour_timeout
+        self.stale = tuple(n for n, age in zip(names, ages, strict=True) if age > stale)
+        lost = [n for n, age in zip(names, ages, strict=True) if age > timeout]
         return [speed * age for age in ages], lost
 
     def idle(self, now: float, reason: str) -> List[Publication]:
@@ -575,6 +596,20 @@ class ControllerLogic(NodeLogic):
             fresh_rejections=self.new_rejections(),
             rejected_total=sum(self.rejected.values()), held=self.held_back(now),
             disabled=not self.enabled)]
+
+
+def _stamp_problem(stamp: float, last: float, now: float, timeout: float) -> Optional[str]:
+    """
+    Return why odometry stamped ``stamp`` is refused by the controller, or None.
+
+    ``last`` is the stamp of the last accepted from that robot, ``now`` the node's clock and
+    ``timeout`` its ``odom_timeout``: see :meth:`ControllerLogic.accept_odometry`.
+    """
+    if stamp > now + timeout:
+        return 'odometry stamped in the future'
+    if stamp <= last <= now:
+        return 'duplicate odometry' if stamp == last else 'odometry out of order'
+    return None
 
 
 def _stopped(reason: str) -> ControlResult:

@@ -51,7 +51,7 @@ there; a robot stepped alone uses its own controller's detector.
 
 import math
 import time
-from typing import Any, Callable, Dict, Iterable, List, Mapping, Optional, Tuple
+from typing import Any, Dict, Iterable, List, Mapping, Optional, Tuple
 
 import numpy as np
 
@@ -109,6 +109,9 @@ class FleetControllerLogic(NodeLogic):
         #: The robots' controller logics, by robot.
         self.members: Dict[str, ControllerLogic] = {}
         self._takers: Dict[str, List[ControllerLogic]] = {}
+        #: The members on ``pose_source: fleet_poses`` and their places in ``/fleet/poses``, in
+        #: that order.
+        self._pose_takers: List[Tuple[ControllerLogic, int]] = []
         #: Each member's step parameters, and whether the batch can solve its QP.
         self._keys: Dict[str, _Key] = {}
         self._exact: Dict[str, bool] = {}
@@ -141,6 +144,9 @@ class FleetControllerLogic(NodeLogic):
             raise ParameterError('fleet_order', f'expected the same order for every robot on '
                                                 f'/fleet/poses, got {list(order)} for {robot}')
         self.members[robot] = member
+        if member.view.pose_source == 'fleet_poses':      # read-only: for good
+            self._pose_takers.append((member, order.index(robot)))
+            self._pose_takers.sort(key=lambda taker: taker[1])
         for source in (robot, *member.view.neighbours):
             self._takers.setdefault(source, []).append(member)
             if source not in self._index:
@@ -182,7 +188,7 @@ class FleetControllerLogic(NodeLogic):
         subs: Dict[str, Handler] = {
             odom_topic(source): self.odometry_handler(source) for source in self._order
             if source not in self.members}
-        if any(m.view.pose_source == 'fleet_poses' for m in self.members.values()):
+        if self._pose_takers:
             subs[FLEET_POSES_TOPIC] = self.fleet_poses_callback
         return subs
 
@@ -211,25 +217,29 @@ class FleetControllerLogic(NodeLogic):
         Every pose is taken as its robot's odometry would be, then the due robots are stepped
         once: the poses are of one instant, so there is nothing to wait for.
         """
-        takers = [m for m in self.members.values() if m.view.pose_source == 'fleet_poses']
+        takers = self._pose_takers
         # every taker checks (and counts a rejection); add() made their fleet_order one
-        if not takers or not all([m.accept_fleet_poses(msg) for m in takers]):
+        if not takers or not all([m.accept_fleet_poses(msg) for m, _ in takers]):
             return []
-        chosen = set(takers)
-        for source, pose in zip(takers[0].view.fleet_order, msg.poses, strict=True):
-            self._take(source, pose, now, chosen.__contains__)
+        poses = msg.poses
+        checked = [odometry_problem(pose) is None for pose in poses]
+        heard = self._heard
+        for source, pose in zip(takers[0][0].view.fleet_order, poses, strict=True):
+            if math.isfinite(pose.stamp):
+                heard[source] = pose.stamp
+        for member, own in takers:
+            if member.take_fleet_poses(poses, now, checked) and member.triggered(now):
+                self._pending.setdefault(member.robot, now)
+                self._newest = max(self._newest, poses[own].stamp)
         return self._step_if_complete(now)
 
-    def _take(self, source: str, msg: Odometry, now: float,
-              taker: Callable[[ControllerLogic], bool] = lambda m: True) -> None:
-        """Give robot ``source``'s pose to every member ``taker`` accepts that takes it."""
+    def _take(self, source: str, msg: Odometry, now: float) -> None:
+        """Give robot ``source``'s odometry to every member that takes it."""
         if math.isfinite(msg.stamp):
             self._heard[source] = msg.stamp
         own = None
         checked = odometry_problem(msg) is None     # else each member counts the rejection
         for member in self._takers.get(source, ()):
-            if not taker(member):
-                continue
             if member.robot == source:
                 own = member
             else:
@@ -381,13 +391,9 @@ class FleetControllerLogic(NodeLogic):
                                if fleet.entry is not None else None, nominal)
         self.batches += 1
         per_robot = (time.perf_counter() - start) / len(robots)
-        statuses, deadlocks = result.status_names(), result.deadlock_names()
-        answers = {}
-        for robot in robots:
-            i = self._index[robot]
-            if statuses[i] != 'stopped':
-                answers[robot] = _result(result, i, statuses[i], deadlocks[i], per_robot)
-        return answers
+        answers = _answers(result, [self._index[robot] for robot in robots], per_robot)
+        return {robot: answer for robot, answer in zip(robots, answers, strict=True)
+                if answer.status != 'stopped'}
 
     def diagnostics(self, now: float) -> List[DiagnosticRecord]:
         """Return every member's status on ``/diagnostics`` (one per robot, as its own node)."""
@@ -395,18 +401,22 @@ class FleetControllerLogic(NodeLogic):
                 for record in member.diagnostics(now)]
 
 
-def _result(result: FleetResult, i: int, status: str, deadlock: str,
-            solve_time: float) -> ControlResult:
-    """Return robot ``i``'s answer of a batched step as its own controller reports it."""
-    active = () if result.active is None else \
-        tuple((kind.name.lower(), int(count)) for kind, count in zip(FAMILIES, result.active[i],
-                                                                     strict=True))
-    return ControlResult(
-        v=float(result.v[i]), omega=float(result.omega[i]), status=status,
-        upsilon=float(result.upsilon[i]), lie_norm=float(result.lie_norm[i]),
-        slack=float(result.slack[i]), phi_term=float(result.phi_term[i]),
-        neighbours_used=int(result.neighbours[i]), solve_time=solve_time, deadlock=deadlock,
-        active=active)
+def _answers(result: FleetResult, robots: List[int], solve_time: float) -> List[ControlResult]:
+    """Return the answers of ``robots`` (indices) of a batched step as their controllers would."""
+    def values(array: np.ndarray) -> List[Any]:
+        return array[robots].tolist()        # Python numbers, as float() and int() give them
+    families = [kind.name.lower() for kind in FAMILIES]
+    actives = [()] * len(robots) if result.active is None else \
+        [tuple(zip(families, counts, strict=True)) for counts in values(result.active)]
+    statuses, deadlocks = result.status_names(), result.deadlock_names()
+    return [ControlResult(v=v, omega=omega, status=statuses[i], upsilon=upsilon,
+                          lie_norm=lie_norm, slack=slack, phi_term=phi_term,
+                          neighbours_used=neighbours, solve_time=solve_time,
+                          deadlock=deadlocks[i], active=active)
+            for i, v, omega, upsilon, lie_norm, slack, phi_term, neighbours, active
+            in zip(robots, values(result.v), values(result.omega), values(result.upsilon),
+                   values(result.lie_norm), values(result.slack), values(result.phi_term),
+                   values(result.neighbours), actives, strict=True)]
 
 
 def _commands_first(publications: Iterable[Publication]) -> List[Publication]:
