@@ -150,6 +150,37 @@ def test_per_robot_and_fleet_controllers_detour_alike():
     assert detours > 0
 
 
+def test_a_detour_whose_hard_rows_fail_goes_down_the_ladder_as_alone():
+    params = {'qp.solver': 'exact', 'deadlock.window': 1.0}
+    fleet = FleetController(params)
+    robots = [FcbfController(params) for _ in range(3)]
+    start = [*STALL, (-1.2, -0.6, 0.0)]
+    sim = UnicycleFleet({'robots': ['a', 'b', 'c'], 'initial_poses': np.ravel(start).tolist()})
+
+    def both(poses):
+        batch = fleet.compute(poses)
+        for i, ctl in enumerate(robots):
+            one = ctl.compute(poses[i], [poses[j] for j in range(3) if j != i])
+            assert (one.status, one.deadlock) == (batch.status_names()[i],
+                                                  batch.deadlock_names()[i])
+            np.testing.assert_allclose([one.v, one.omega], [batch.v[i], batch.omega[i]],
+                                       atol=1e-7)
+        return batch
+    for _ in range(1200):
+        batch = both(sim.poses)
+        if 'detour' in batch.deadlock_names():
+            break
+        sim.set_commands(batch.v, batch.omega, sim.time)
+        sim.step()
+    else:
+        pytest.fail('the robots never detoured')
+    i = batch.deadlock_names().index('detour')
+    poses = sim.poses.copy()
+    poses[2] = poses[i] + [0.005, 0.0, 0.0]        # c on top of the detouring robot
+    batch = both(poses)
+    assert batch.deadlock_names()[i] == 'detour' and batch.status_names()[i] != 'optimal'
+
+
 def test_osqp_and_exact_detours_agree():
     params = {'deadlock.window': 1.0}
     pair = [FcbfController({**params, 'qp.solver': s}) for s in ('osqp', 'exact')]

@@ -18,7 +18,8 @@ from hypothesis import example, given, settings, strategies as st
 import numpy as np
 import pytest
 
-from wpfcbf_ros.control.exact2d import (min_norm_2d, min_norm_2d_batch, min_penalised_2d,
+from wpfcbf_ros.control.exact2d import (min_norm_2d, min_norm_2d_batch, min_norm_2d_by_row,
+                                        min_norm_2d_joint, min_penalised_2d,
                                         min_penalised_2d_batch, min_tracking_soft_2d_batch)
 
 from qp_oracle import reference
@@ -92,6 +93,22 @@ def test_batch_solvers_equal_the_single_ones(seed, m):
         if pen is not None:
             np.testing.assert_allclose(up[k], pen, atol=1e-9)
     assert ok.any() and (~ok).any()
+
+
+def test_problems_solved_in_one_call_get_the_answers_they_get_alone():
+    rng = np.random.default_rng(12)
+    problems = []
+    for m, n, shift in [(7, 40, 0.0), (12, 25, -1.5), (3, 1, 0.5), (12, 0, 0.0), (9, 30, -0.4)]:
+        g0, g1 = rng.normal(size=(m, n)), rng.normal(size=(m, n))
+        problems.append((g0, g1, rng.normal(size=(m, n)) + shift))
+    joint = min_norm_2d_joint(problems)
+    assert len(joint) == len(problems)
+    for (u, ok), problem in zip(joint, problems, strict=True):
+        alone_u, alone_ok = min_norm_2d_by_row(*problem)
+        np.testing.assert_array_equal(ok, alone_ok)
+        np.testing.assert_array_equal(u, alone_u)
+    feasible = np.concatenate([ok for _, ok in joint])
+    assert feasible.any() and (~feasible).any()
 
 
 @settings(max_examples=300, deadline=None)

@@ -50,11 +50,12 @@ from typing import Tuple, Union
 import numpy as np
 
 from wpfcbf_ros.constants import StallState
-from wpfcbf_ros.control.exact2d import min_tracking_soft_2d_batch
+from wpfcbf_ros.control.exact2d import min_norm_2d_joint, SoftTracking
 from wpfcbf_ros.params.views import ControllerDeadlock
 
 __all__ = ['INTO_BLOCKER', 'StallDetector', 'activation_reach', 'choose_senses',
-           'detour_commands', 'detour_direction', 'detour_velocity', 'detour_weight']
+           'detour_commands', 'detour_direction', 'detour_problem', 'detour_velocity',
+           'detour_weight']
 
 
 class StallDetector:
@@ -206,6 +207,18 @@ def activation_reach(safety_distance: float, deadlock: ControllerDeadlock) -> fl
     return safety_distance + deadlock.activation
 
 
+def detour_problem(grad_omega: np.ndarray, phi: np.ndarray, sense: np.ndarray,
+                   blocked: np.ndarray, lie: np.ndarray, b: np.ndarray, g: np.ndarray,
+                   h: np.ndarray, deadlock: ControllerDeadlock, l: float  # noqa: E741
+                   ) -> SoftTracking:
+    """Return the detour QPs of :func:`detour_commands` (same arguments), to be solved."""
+    outward = np.where(blocked, deadlock.outward, 0.0)
+    direction = detour_direction(grad_omega, sense, outward)
+    nominal = detour_velocity(direction, phi, l, deadlock.detour_speed)
+    return SoftTracking.of(lie, b, detour_weight(lie, deadlock.detour_weight, l), g, h, nominal,
+                           omega_scale=l)
+
+
 def detour_commands(grad_omega: np.ndarray, phi: np.ndarray, sense: np.ndarray,
                     blocked: np.ndarray, lie: np.ndarray, b: np.ndarray, g: np.ndarray,
                     h: np.ndarray, deadlock: ControllerDeadlock, l: float  # noqa: E741
@@ -219,10 +232,6 @@ def detour_commands(grad_omega: np.ndarray, phi: np.ndarray, sense: np.ndarray,
     feasible (k,) and the FCBF slack (k,); where infeasible the caller goes down the ordinary
     ladder.
     """
-    outward = np.where(blocked, deadlock.outward, 0.0)
-    direction = detour_direction(grad_omega, sense, outward)
-    nominal = detour_velocity(direction, phi, l, deadlock.detour_speed)
-    u, ok = min_tracking_soft_2d_batch(lie, b, detour_weight(lie, deadlock.detour_weight, l),
-                                       g, h, nominal, omega_scale=l)
-    slack = np.maximum(0.0, b - np.einsum('nd,nd->n', lie, u))
-    return u, ok, slack
+    problem = detour_problem(grad_omega, phi, sense, blocked, lie, b, g, h, deadlock, l)
+    u, ok = problem.solution(min_norm_2d_joint(problem.rows()))
+    return u, ok, np.maximum(0.0, b - np.einsum('nd,nd->n', lie, u))

@@ -28,15 +28,21 @@ The feasible candidate of least norm is the optimum; none feasible means infeasi
 """
 
 import functools
-from typing import NamedTuple, Optional, Tuple, Union
+from typing import List, NamedTuple, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
 from wpfcbf_ros.constants import FEASIBILITY_TOLERANCE, PARALLEL
 
-__all__ = ['min_norm_2d', 'min_norm_2d_batch', 'min_norm_2d_by_row', 'min_penalised_2d',
+__all__ = ['JOINT_ROBOTS', 'Answer', 'PenalisedRows', 'Problem', 'SoftTracking', 'min_norm_2d',
+           'min_norm_2d_batch', 'min_norm_2d_by_row', 'min_norm_2d_joint', 'min_penalised_2d',
            'min_penalised_2d_batch', 'min_penalised_2d_by_row', 'min_tracking_soft_2d_batch',
            'one_sided']
+
+#: A set of :func:`min_norm_2d_by_row` problems: its rows ``(g0, g1, h)``, each (m, n).
+Problem = Tuple[np.ndarray, np.ndarray, np.ndarray]
+#: Their answers: ``u`` (n, 2) and ``feasible`` (n,).
+Answer = Tuple[np.ndarray, np.ndarray]
 
 
 def one_sided(a: np.ndarray, lower: np.ndarray, upper: np.ndarray):
@@ -106,6 +112,10 @@ def min_penalised_2d(a: np.ndarray, b: float, weight: float, g: np.ndarray, h: n
     z = min_norm_2d(g @ m, h - g @ u_star, tol)
     return None if z is None else u_star + m @ z
 
+
+#: The most robots :func:`min_norm_2d_joint` solves in one call; more are solved set by set (the
+#: same answers), where the work per robot outweighs the work per stage.
+JOINT_ROBOTS = 256
 
 #: Robots solved together in the last, exhaustive pair stage of :func:`min_norm_2d_batch`.
 PAIR_CHUNK = 256
@@ -341,22 +351,75 @@ def min_penalised_2d_by_row(a: np.ndarray, b: np.ndarray, weight: Union[float, n
 
     ``a`` (n, 2), ``b`` (n,); ``weight`` is a number or one per robot (n,).
     """
-    w = np.asarray(weight, dtype=float)
-    u_star = (w * b / (1.0 + w * np.einsum('nd,nd->n', a, a)))[:, None] * a
-    q11 = 1.0 + w * a[:, 0] ** 2
-    q12 = w * a[:, 0] * a[:, 1]
-    q22 = 1.0 + w * a[:, 1] ** 2
-    l11 = np.sqrt(q11)
-    l21 = q12 / l11
-    l22 = np.sqrt(q22 - l21**2)
-    m = np.zeros((len(a), 2, 2))                   # L^-T per robot
-    m[:, 0, 0] = 1.0 / l11
-    m[:, 0, 1] = -l21 / (l11 * l22)
-    m[:, 1, 1] = 1.0 / l22
-    # g L^-T, with (L^-T)_10 = 0
-    z, ok = min_norm_2d_by_row(g0 * m[:, 0, 0], g0 * m[:, 0, 1] + g1 * m[:, 1, 1],
-                               h - (g0 * u_star[:, 0] + g1 * u_star[:, 1]), tol)
-    return u_star + np.einsum('nde,ne->nd', m, z), ok
+    problem = PenalisedRows.of(a, b, weight, g0, g1, h)
+    z, ok = min_norm_2d_by_row(problem.g0, problem.g1, problem.h, tol)
+    return problem.solution(z), ok
+
+
+class PenalisedRows(NamedTuple):
+    """
+    :func:`min_penalised_2d_by_row`'s problems as min-norm rows in ``z = L^T (u - u*)``.
+
+    ``g0``, ``g1``, ``h`` (m, n) are the rows in z (:func:`min_norm_2d_by_row`'s), ``u_star``
+    (n, 2) the unconstrained optima and ``m`` (n, 2, 2) ``L^-T``; :meth:`solution` maps the
+    optimal z back to u. Built apart from the solve, so that other problems can join that one
+    call (:func:`min_norm_2d_joint`).
+    """
+
+    g0: np.ndarray
+    g1: np.ndarray
+    h: np.ndarray
+    u_star: np.ndarray
+    m: np.ndarray
+
+    @classmethod
+    def of(cls, a: np.ndarray, b: np.ndarray, weight: Union[float, np.ndarray],
+           g0: np.ndarray, g1: np.ndarray, h: np.ndarray) -> 'PenalisedRows':
+        """Return the rows in z of ``min |u|^2 + weight (b - a u)^2 s.t. g u >= h``."""
+        w = np.asarray(weight, dtype=float)
+        u_star = (w * b / (1.0 + w * np.einsum('nd,nd->n', a, a)))[:, None] * a
+        q11 = 1.0 + w * a[:, 0] ** 2
+        q12 = w * a[:, 0] * a[:, 1]
+        q22 = 1.0 + w * a[:, 1] ** 2
+        l11 = np.sqrt(q11)
+        l21 = q12 / l11
+        l22 = np.sqrt(q22 - l21**2)
+        m = np.zeros((len(a), 2, 2))                   # L^-T per robot
+        m[:, 0, 0] = 1.0 / l11
+        m[:, 0, 1] = -l21 / (l11 * l22)
+        m[:, 1, 1] = 1.0 / l22
+        # g L^-T, with (L^-T)_10 = 0
+        return cls(g0 * m[:, 0, 0], g0 * m[:, 0, 1] + g1 * m[:, 1, 1],
+                   h - (g0 * u_star[:, 0] + g1 * u_star[:, 1]), u_star, m)
+
+    def solution(self, z: np.ndarray) -> np.ndarray:
+        """Return the commands u (n, 2) of the optima ``z`` (n, 2) of these rows."""
+        return self.u_star + np.einsum('nde,ne->nd', self.m, z)
+
+
+def min_norm_2d_joint(problems: Sequence[Problem],
+                      tol: float = FEASIBILITY_TOLERANCE) -> List[Answer]:
+    """
+    Solve several sets of :func:`min_norm_2d_by_row` problems in one call: the same answers.
+
+    Each set is ``(g0, g1, h)`` (m_i, n_i), and gets its ``u`` (n_i, 2) and ``feasible``
+    (n_i,). The robots are set side by side, the sets with fewer rows padded with rows that
+    every ``u`` holds (``g = 0``, ``h = -1``, never a candidate): the staged enumeration costs
+    mostly per stage, not per robot, so that one call costs about what its largest set alone
+    would.
+    """
+    if len(problems) == 1 or sum(h.shape[1] for _, _, h in problems) > JOINT_ROBOTS:
+        return [min_norm_2d_by_row(*problem, tol) for problem in problems]
+    rows = max(h.shape[0] for _, _, h in problems)
+    ends = np.cumsum([h.shape[1] for _, _, h in problems])
+    g0, g1 = np.zeros((rows, ends[-1])), np.zeros((rows, ends[-1]))
+    h = np.full((rows, ends[-1]), -1.0)
+    start = 0
+    for (a0, a1, ah), end in zip(problems, ends, strict=True):
+        g0[:len(ah), start:end], g1[:len(ah), start:end], h[:len(ah), start:end] = a0, a1, ah
+        start = end
+    u, ok = min_norm_2d_by_row(g0, g1, h, tol)
+    return list(zip(np.split(u, ends[:-1]), np.split(ok, ends[:-1]), strict=True))
 
 
 def min_tracking_soft_2d_batch(a: np.ndarray, b: np.ndarray, weight: Union[float, np.ndarray],
@@ -370,24 +433,61 @@ def min_tracking_soft_2d_batch(a: np.ndarray, b: np.ndarray, weight: Union[float
     The detour QP: the row ``a u >= b`` soft, the others hard; ``S = diag(1, omega_scale)``
     (with ``omega_scale = l`` the error is that of the virtual point's velocity); ``weight`` is a
     number or one per robot. In ``u' = S u`` and ``w = u' - S u_nom`` it is the better of two
-    pieces: ``a' w >= b'`` hard (no slack, :func:`min_norm_2d_batch`) and ``a' w <= b'`` with the
-    penalty (:func:`min_penalised_2d_batch`). The two pieces cover every point the hard rows
-    admit, so a robot is infeasible exactly when its hard rows are. Returns ``u`` (n, 2) and
-    ``feasible`` (n,).
+    pieces, solved in one call (:func:`min_norm_2d_joint`): ``a' w >= b'`` hard (no slack,
+    :func:`min_norm_2d_batch`) and ``a' w <= b'`` with the penalty
+    (:func:`min_penalised_2d_batch`). The two pieces cover every point the hard rows admit, so a
+    robot is infeasible exactly when its hard rows are. Returns ``u`` (n, 2) and ``feasible``
+    (n,).
     """
-    unscale = np.array([1.0, 1.0 / omega_scale])
-    a, g = a * unscale, g * unscale
-    nominal = nominal / unscale
-    shifted = h - np.einsum('nmd,nd->nm', g, nominal)
-    bs = b - np.einsum('nd,nd->n', a, nominal)
-    w_hard, ok_hard = min_norm_2d_batch(np.concatenate((a[:, None], g), axis=1),
-                                        np.concatenate((bs[:, None], shifted), axis=1), tol)
-    w_soft, ok_soft = min_penalised_2d_batch(
-        a, bs, weight, np.concatenate((g, -a[:, None]), axis=1),
-        np.concatenate((shifted, -bs[:, None]), axis=1), tol)
-    value_hard = np.where(ok_hard, np.einsum('nd,nd->n', w_hard, w_hard), np.inf)
-    value_soft = np.where(ok_soft, np.einsum('nd,nd->n', w_soft, w_soft)
-                          + np.asarray(weight) * (bs - np.einsum('nd,nd->n', a, w_soft)) ** 2,
-                          np.inf)
-    w = np.where((value_soft < value_hard)[:, None], w_soft, w_hard)
-    return (nominal + w) * unscale, ok_hard | ok_soft
+    problem = SoftTracking.of(a, b, weight, g, h, nominal, omega_scale)
+    return problem.solution(min_norm_2d_joint(problem.rows(), tol))
+
+
+class SoftTracking(NamedTuple):
+    """
+    :func:`min_tracking_soft_2d_batch`'s problems as its two pieces' min-norm rows.
+
+    :meth:`rows` gives the pieces (the hard one, then the penalised one) for
+    :func:`min_norm_2d_joint`, alone or with other problems in the same call; :meth:`solution`
+    picks each robot's better piece from their answers.
+    """
+
+    hard: Problem
+    soft: PenalisedRows
+    a: np.ndarray
+    b: np.ndarray
+    weight: np.ndarray
+    nominal: np.ndarray
+    unscale: np.ndarray
+
+    @classmethod
+    def of(cls, a: np.ndarray, b: np.ndarray, weight: Union[float, np.ndarray], g: np.ndarray,
+           h: np.ndarray, nominal: np.ndarray, omega_scale: float = 1.0) -> 'SoftTracking':
+        """Return the pieces of the problems of :func:`min_tracking_soft_2d_batch` (which see)."""
+        unscale = np.array([1.0, 1.0 / omega_scale])
+        a, g = a * unscale, g * unscale
+        nominal = nominal / unscale
+        shifted = h - np.einsum('nmd,nd->nm', g, nominal)
+        bs = b - np.einsum('nd,nd->n', a, nominal)
+        g0, g1, ht = (np.ascontiguousarray(x.T) for x in (g[..., 0], g[..., 1], shifted))
+        a0, a1 = a[None, :, 0], a[None, :, 1]
+        soft = PenalisedRows.of(a, bs, weight, np.concatenate((g0, -a0)),
+                                np.concatenate((g1, -a1)), np.concatenate((ht, -bs[None])))
+        hard = (np.concatenate((a0, g0)), np.concatenate((a1, g1)), np.concatenate((bs[None], ht)))
+        return cls(hard, soft, a, bs, np.asarray(weight, dtype=float), nominal, unscale)
+
+    def rows(self) -> List[Problem]:
+        """Return the two pieces' rows: the hard one's, then the penalised one's."""
+        return [self.hard, self.soft[:3]]
+
+    def solution(self, answers: Sequence[Answer]) -> Answer:
+        """Return ``u`` (n, 2) and ``feasible`` (n,) from the answers to :meth:`rows`."""
+        (w_hard, ok_hard), (z, ok_soft) = answers
+        w_soft = self.soft.solution(z)
+        a, bs = self.a, self.b
+        value_hard = np.where(ok_hard, np.einsum('nd,nd->n', w_hard, w_hard), np.inf)
+        value_soft = np.where(ok_soft, np.einsum('nd,nd->n', w_soft, w_soft)
+                              + self.weight * (bs - np.einsum('nd,nd->n', a, w_soft)) ** 2,
+                              np.inf)
+        w = np.where((value_soft < value_hard)[:, None], w_soft, w_hard)
+        return (self.nominal + w) * self.unscale, ok_hard | ok_soft

@@ -31,16 +31,18 @@ computes for each robot: the same rows (the FCBF row lifted unless ``filter.keep
 """
 
 from dataclasses import dataclass
-from typing import Any, List, Mapping, Optional, Tuple
+from typing import Any, List, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 
 from wpfcbf_ros.constants import (FEASIBILITY_TOLERANCE, QP_STATUSES, QpStatus, ROW_TOLERANCE,
                                   STALL_STATES, StallState)
 from wpfcbf_ros.control.controller import barrier_from_parameters, row_builder
-from wpfcbf_ros.control.deadlock import (activation_reach, choose_senses, detour_commands,
+from wpfcbf_ros.control.deadlock import (activation_reach, choose_senses, detour_problem,
                                          StallDetector)
-from wpfcbf_ros.control.exact2d import min_norm_2d_by_row, min_penalised_2d_by_row
+from wpfcbf_ros.control.exact2d import (Answer, JOINT_ROBOTS, min_norm_2d_by_row,
+                                        min_norm_2d_joint, min_penalised_2d_by_row,
+                                        PenalisedRows, Problem)
 from wpfcbf_ros.control.exact_qp import ExactQp
 from wpfcbf_ros.control.holding import hold_commands
 from wpfcbf_ros.control.ladder import FCBF_WEIGHT
@@ -104,6 +106,8 @@ class FleetController:
         self._builder = row_builder(v)
         self._fallback = ExactQp()
         self._detector: Optional[StallDetector] = None
+        #: The robots whose all-hard rung was infeasible last step (by index in the fleet).
+        self._relaxed = np.zeros(0, dtype=bool)
         self._reach = activation_reach(v.safety.distance, v.deadlock)
         #: The holding ring (``deadlock.admission: supervisor``), else None.
         self.entry = EntryGeometry(self.barrier, v.admission.hold_distance) \
@@ -231,36 +235,67 @@ class FleetController:
                                         v.fcbf.gamma, l)
             hit = k[okk]
             u[hit], ok[hit], slack[hit], status[hit] = uk[okk], True, sk[okk], QpStatus.OPTIMAL
-        if detour.any():
+        # The FCBF row asking more than the actuators can give: the all-hard rung is infeasible.
+        support = self._builder.actuators.support(lie[:, 0], lie[:, 1])
+        possible = b <= support + FEASIBILITY_TOLERANCE * (1.0 + np.abs(b))
+        if len(self._relaxed) != n:
+            self._relaxed = np.zeros(n, dtype=bool)
+        likely = ~possible | self._relaxed[ids]
+        self._relaxed[:] = False
+
+        def ladder(todo: np.ndarray, extra: Sequence[Problem] = ()) -> List[Answer]:
+            """
+            Solve robots ``todo`` (a mask) down the ladder; return the answers to ``extra``.
+
+            The all-hard rung, and ``extra``, in one call, with the FCBF-relaxed rung of the
+            robots likely to need it (the all-hard rung infeasible for sure, or last step) when
+            they fit in one call (:data:`~wpfcbf_ros.control.exact2d.JOINT_ROBOTS`); then the
+            relaxed rung of any other robot that needs it, and robot by robot what is left.
+            """
+            maybe = np.flatnonzero(todo & possible)
+            guess = np.flatnonzero(todo & likely)
+            if maybe.size + guess.size + sum(h.shape[1] for _, _, h in extra) > JOINT_ROBOTS:
+                guess = guess[:0]
+            relaxed = _RelaxedRung(lie, b, hard, guess)
+            answers = min_norm_2d_joint([(rows.g0[:, maybe], rows.g1[:, maybe],
+                                          rows.h[:, maybe]), *relaxed.rows(), *extra])
+            u[maybe], ok[maybe] = answers[0]
+            status[maybe[ok[maybe]]] = QpStatus.OPTIMAL
+            rest = np.flatnonzero(todo & ~ok)
+            self._relaxed[ids[rest]] = True
+            if rest.size:
+                u1, ok1 = relaxed.solutions(answers[1:len(answers) - len(extra)], rest)
+                hit = rest[ok1]
+                u[hit] = u1[ok1]
+                status[hit] = QpStatus.FCBF_RELAXED
+                slack[hit] = np.maximum(0.0, b[hit] - np.einsum('nd,nd->n', lie[hit], u[hit]))
+                for k in rest[~ok1]:
+                    robot = int(ids[k])
+                    sol = self._fallback.solve(self._builder.build_robot(
+                        lie[k], upsilon[k], ra[k], cos_phi[robot], sin_phi[robot],
+                        self._robot_pairs(robot)))
+                    u[k], status[k], slack[k] = sol.u, sol.status, sol.fcbf_slack
+            return answers[len(answers) - len(extra):]
+
+        if not detour.any():
+            ladder(~ok)
+        else:
+            # the detours join the ladder's call; a robot whose detour fails goes down after
             d = np.flatnonzero(detour)
             grad = self.barrier.omega_gradient(ra[d, 0], ra[d, 1])
             self._choose_senses(detector, ids[d], grad)
-            ud, okd, sd = detour_commands(grad, pa[d], detector.sense[ids[d]], close[ids[d]],
-                                          lie[d], b[d], *hard.stacked(d), v.deadlock, l)
+            tracking = detour_problem(grad, pa[d], detector.sense[ids[d]], close[ids[d]],
+                                      lie[d], b[d], *hard.stacked(d), v.deadlock, l)
+            ud, okd = tracking.solution(ladder(~ok & ~detour, tracking.rows()))
             hit = d[okd]
-            u[hit], ok[hit], slack[hit] = ud[okd], True, sd[okd]
+            u[hit], ok[hit] = ud[okd], True
+            slack[hit] = np.maximum(0.0, b[hit] - np.einsum('nd,nd->n', lie[hit], u[hit]))
             status[hit] = np.where(slack[hit] > ROW_TOLERANCE, QpStatus.FCBF_RELAXED,
                                    QpStatus.OPTIMAL)
-        # The FCBF row asking more than the actuators can give: the all-hard rung is infeasible.
-        support = self._builder.actuators.support(lie[:, 0], lie[:, 1])
-        maybe = np.flatnonzero(~ok & (b <= support + FEASIBILITY_TOLERANCE * (1.0 + np.abs(b))))
-        u[maybe], ok[maybe] = min_norm_2d_by_row(rows.g0[:, maybe], rows.g1[:, maybe],
-                                                 rows.h[:, maybe])
-        status[maybe[ok[maybe]]] = QpStatus.OPTIMAL
-        rest = np.flatnonzero(~ok)
-        if rest.size:
-            u1, ok1 = min_penalised_2d_by_row(lie[rest], b[rest], FCBF_WEIGHT, hard.g0[:, rest],
-                                              hard.g1[:, rest], hard.h[:, rest])
-            hit = rest[ok1]
-            u[hit] = u1[ok1]
-            status[hit] = QpStatus.FCBF_RELAXED
-            slack[hit] = np.maximum(0.0, b[hit] - np.einsum('nd,nd->n', lie[hit], u[hit]))
-            for k in rest[~ok1]:
-                robot = int(ids[k])
-                sol = self._fallback.solve(self._builder.build_robot(
-                    lie[k], upsilon[k], ra[k], cos_phi[robot], sin_phi[robot],
-                    self._robot_pairs(robot)))
-                u[k], status[k], slack[k] = sol.u, sol.status, sol.fcbf_slack
+            if not okd.all():
+                failed = np.zeros(len(ids), dtype=bool)
+                failed[d[~okd]] = True
+                ladder(failed)
         return _fleet_result(n, ids, u, status, upsilon, lie, slack, phi_term, counts, deadlock)
 
     def _filter(self, rows: QpRows, nominal: np.ndarray, lie: np.ndarray, upsilon: np.ndarray,
@@ -322,6 +357,45 @@ class FleetController:
         detector.sense[starting] = choose_senses(
             grad[started], detector.sense[starting], self.view.deadlock.outward,
             np.searchsorted(starting, src[near]), diff / np.sqrt(squared[near])[:, None])
+
+
+class _RelaxedRung:
+    """
+    The FCBF-relaxed rung of robots ``guess`` (sorted), built before it is known who needs it.
+
+    ``lie`` (k, 2) and ``b`` (k,) are every robot's FCBF row, ``hard`` the other rows.
+    :meth:`rows` gives the guessed robots' problems, to join the all-hard rung's call
+    (:func:`~wpfcbf_ros.control.exact2d.min_norm_2d_joint`); :meth:`solutions` the answers of
+    the robots that turn out to need the rung: the guessed ones from that call, any other from
+    a call of its own. Either way a robot's answer is
+    :func:`~wpfcbf_ros.control.exact2d.min_penalised_2d_by_row`'s.
+    """
+
+    def __init__(self, lie: np.ndarray, b: np.ndarray, hard: QpRows, guess: np.ndarray) -> None:
+        self.lie, self.b, self.hard, self.guess = lie, b, hard, guess
+        self.problem = PenalisedRows.of(lie[guess], b[guess], FCBF_WEIGHT, hard.g0[:, guess],
+                                        hard.g1[:, guess], hard.h[:, guess]) \
+            if guess.size else None
+
+    def rows(self) -> List[Problem]:
+        """Return the guessed robots' problems as min-norm rows, or none without a guess."""
+        return [] if self.problem is None else [self.problem[:3]]
+
+    def solutions(self, answers: Sequence[Answer], robots: np.ndarray) -> Answer:
+        """Return ``u`` and ``feasible`` of ``robots`` (sorted), from the answers to ``rows()``."""
+        k = len(self.b)
+        u, ok, known = np.zeros((k, 2)), np.zeros(k, dtype=bool), np.zeros(k, dtype=bool)
+        if self.problem is not None:
+            (z, feasible), = answers
+            u[self.guess], ok[self.guess] = self.problem.solution(z), feasible
+            known[self.guess] = True
+        missed = robots[~known[robots]]
+        if missed.size:
+            hard = self.hard
+            u[missed], ok[missed] = min_penalised_2d_by_row(
+                self.lie[missed], self.b[missed], FCBF_WEIGHT, hard.g0[:, missed],
+                hard.g1[:, missed], hard.h[:, missed])
+        return u[robots], ok[robots]
 
 
 def _within_actuators(u: np.ndarray, actuators: ActuatorLimits) -> np.ndarray:
