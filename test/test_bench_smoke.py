@@ -64,6 +64,7 @@ def test_benchmark_suite_runs_and_writes_bench_json(tmp_path):
         assert 0 < node['latency_median_ms'] <= node['latency_p99_ms']
         assert node['controller_cpu_per_command_ms'] > 0 and node['controller_peak_rss_mib'] > 0
         assert node['odometry_per_s'] > 0 and node['others_busy_cores'] >= 0
+        assert 0.5 < node['simulator_realtime_factor'] < 2.0
         assert 'node_cpu_per_command_ms_per_robot_at_6' in written['goals']
         assert page.count('\n| `per_robot` | `odometry` | 6 | 8 | ') == 1
         poses = written['nodes'][1]          # neighbours from /fleet/poses, under real rclpy

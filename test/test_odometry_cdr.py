@@ -21,7 +21,7 @@ from hypothesis import given, settings, strategies as st
 import pytest
 
 from ros_support import require_rclpy
-from wpfcbf_ros.nodes.odometry_cdr import read_fleet_poses_cdr, read_odometry_cdr
+from wpfcbf_ros.nodes.odometry_cdr import read_fleet_poses_cdr, read_odometry_cdr, read_stamp_cdr
 from wpfcbf_ros.nodes.wire import read_odometry, read_pose
 
 require_rclpy()
@@ -58,7 +58,7 @@ def test_the_decoder_reads_what_rclpy_serializes(frame, child, sec, nanosec, val
     assert _same(read_odometry_cdr(serialize_message(msg)), read_odometry(msg))
 
 
-@pytest.mark.parametrize('reader', [read_odometry_cdr, read_fleet_poses_cdr])
+@pytest.mark.parametrize('reader', [read_odometry_cdr, read_fleet_poses_cdr, read_stamp_cdr])
 @given(data=st.binary(max_size=800))
 def test_any_bytes_decode_or_raise_value_error(reader, data):
     try:
@@ -103,3 +103,11 @@ def test_a_truncated_pose_array_is_refused(cut):
     data = serialize_message(_pose_array('odom', 1, 2, [(0.1,) * 7] * 2))
     with pytest.raises(ValueError):
         read_fleet_poses_cdr(data[:min(cut, len(data) - 1)])
+
+
+@settings(max_examples=100, deadline=None)
+@given(frame=frames, sec=st.integers(0, 2 ** 31 - 1), nanosec=st.integers(0, 999_999_999))
+def test_the_stamp_of_either_message_is_read_alone(frame, sec, nanosec):
+    for msg in (_message(frame, 'robot_1/base_link', sec, nanosec, (0.1,) * 9),
+                _pose_array(frame, sec, nanosec, [(0.1,) * 7])):
+        assert read_stamp_cdr(serialize_message(msg)) == sec + 1e-9 * nanosec

@@ -51,19 +51,20 @@ def _nodes_table(nodes: Sequence[Dict[str, Any]], cores: int) -> List[str]:
              'publication of the pose a controller reads (its odometry, or `/fleet/poses`) to '
              'the reception of the next command, the controllers\' '
              'CPU per command (all their CPU over all their commands), the largest controller '
-             'process\'s peak RSS and the simulator\'s steps per second (30 in real time). The '
+             'process\'s peak RSS and the simulator\'s real-time factor (simulated seconds per '
+             'second, from the stamps of the poses). The '
              'last column is the load the rest of the machine put on its cores meanwhile. '
              'Poses: where the controllers take the poses (`pose_source`).', '']
     rows = [[f'`{r["deployment"]}`', _poses(r), str(r['robots']), str(r['processes']),
              f'{r["commands_per_s_slowest"]:.1f}', f'{r["commands_per_s_median"]:.1f}',
              _g(r['latency_median_ms']), _g(r['latency_p99_ms']),
              _g(r['controller_cpu_per_command_ms']), f'{r["controller_peak_rss_mib"]:.0f}',
-             f'{r["odometry_per_s"]:.1f}', f'{r["others_busy_cores"]:.2f} of {cores}']
+             f'{r["simulator_realtime_factor"]:.2f}', f'{r["others_busy_cores"]:.2f} of {cores}']
             for r in nodes]
     return lines + _table(['deployment', 'poses', 'robots', 'processes', 'commands/s slowest',
                            'commands/s median', 'latency median ms', 'p99 ms',
                            'controller CPU ms per command', 'controller RSS MiB',
-                           'simulator steps/s', 'other load (cores)'],
+                           'simulator real-time factor', 'other load (cores)'],
                           rows, [False, False] + [True] * 10)
 
 

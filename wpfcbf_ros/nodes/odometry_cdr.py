@@ -34,7 +34,7 @@ from typing import Tuple
 from wpfcbf_ros.nodes.messages import FleetPoses, Odometry
 from wpfcbf_ros.nodes.wire import planar_odometry
 
-__all__ = ['read_fleet_poses_cdr', 'read_odometry_cdr']
+__all__ = ['read_fleet_poses_cdr', 'read_odometry_cdr', 'read_stamp_cdr']
 
 _HEADER = 4                              # the encapsulation header before the payload
 #: Byte order of the encapsulations of a final type in XCDR1: CDR_LE and CDR_BE.
@@ -71,6 +71,19 @@ def _read_header(data: bytes, type_name: str) -> Tuple[str, float, int]:
     stamp_struct, length_struct = _STRUCTS[order][:2]
     sec, nanosec = stamp_struct.unpack_from(data, _HEADER)
     return order, sec + 1e-9 * nanosec, _string_end(data, _HEADER + 8, length_struct)
+
+
+def read_stamp_cdr(data: bytes) -> float:
+    """
+    Return the header stamp (s) of a serialized message that begins with a std_msgs/Header.
+
+    Raises
+    ------
+    ValueError
+        The bytes are not CDR, or too short for a header.
+
+    """
+    return _read_header(data, 'a message with a header')[1]
 
 
 def read_odometry_cdr(data: bytes) -> Odometry:

@@ -29,7 +29,9 @@ controllers read), the time from its publication to the reception of the first c
 robot's controller published after it, over every robot. Both times are the middleware's (the
 message info's ``source_timestamp`` and ``received_timestamp``, on the system clock), so the
 probe's own scheduling does not enter. Commands per second of wall time are counted per robot
-(the slowest robot and the median), and odometry messages per second (the simulator's rate). The
+(the slowest robot and the median), and the pose messages received per second (best effort: a
+lost one is a sample less); the simulator's real-time factor is the simulated time over the
+wall time between the first and the last of them, as they were stamped and published. The
 node processes are read from ``/proc``: CPU seconds per wall second of the controllers, the
 simulator and the supervisor; the controllers' CPU per command (all their CPU over all their
 commands); the largest controller's peak RSS. ``machine_busy_cores`` is how many cores the whole
@@ -44,6 +46,7 @@ the probe with an error and that node's log. Needs rclpy (the ``ros`` extra).
 import argparse
 import functools
 import json
+import math
 import os
 from pathlib import Path
 import subprocess
@@ -59,6 +62,7 @@ import yaml
 from wpfcbf_ros.benchmarks.fleet_step import fleet_layout
 from wpfcbf_ros.benchmarks.timing import odometry_to_command
 from wpfcbf_ros.errors import ParameterError
+from wpfcbf_ros.nodes.odometry_cdr import read_stamp_cdr
 from wpfcbf_ros.nodes.topics import CMD_VEL, FLEET_POSES, ODOM
 from wpfcbf_ros.params.views import ControllerParameters
 from wpfcbf_ros.params.yaml_file import load_parameter_file, ParameterFile
@@ -190,6 +194,18 @@ def _cpu(figures: Mapping[str, Dict[str, float]], fqns: Sequence[str]) -> float:
     return sum(figures[fqn]['cpu_s'] for fqn in fqns)
 
 
+def _realtime_factor(clock: Sequence[Tuple[int, float]]) -> float:
+    """
+    Return the simulated seconds per second of ``clock``: (publication ns, stamp s) pairs.
+
+    From the first and the last message received, so that messages lost on the way (the poses
+    are best effort) do not count against the simulator; NaN with fewer than two.
+    """
+    if len(clock) < 2 or clock[-1][0] == clock[0][0]:
+        return math.nan
+    return (clock[-1][1] - clock[0][1]) / (1e-9 * (clock[-1][0] - clock[0][0]))
+
+
 def node_figures(trigger: str = 'odometry', robots: int = 6, seconds: float = 20.0,
                  warmup: float = 2.0, executor: str = 'events',
                  deployment: str = 'per_robot',
@@ -214,6 +230,8 @@ def node_figures(trigger: str = 'odometry', robots: int = 6, seconds: float = 20
         odom_sent: Dict[str, List[int]] = {robot: [] for robot in names}
         cmd_times: Dict[str, List[Tuple[int, int]]] = {robot: [] for robot in names}
         heard: set = set()
+        # (publication, simulated time) of the poses the controllers read (robot 1's odometry)
+        sim_clock: List[Tuple[int, float]] = []
         recording = [False]
         rclpy.init()
         node = rclpy.create_node('latency_probe')
@@ -226,6 +244,8 @@ def node_figures(trigger: str = 'odometry', robots: int = 6, seconds: float = 20
                 def odom(msg: Any, info: Dict[str, Any], robot: str = robot) -> None:
                     if recording[0]:
                         odom_sent[robot].append(info['source_timestamp'])
+                        if robot == names[0]:
+                            sim_clock.append((info['source_timestamp'], read_stamp_cdr(msg)))
 
                 def cmd(msg: Any, info: Dict[str, Any], robot: str = robot) -> None:
                     heard.add(robot)
@@ -244,6 +264,7 @@ def node_figures(trigger: str = 'odometry', robots: int = 6, seconds: float = 20
                     if recording[0]:
                         for sent in odom_sent.values():
                             sent.append(info['source_timestamp'])
+                        sim_clock.append((info['source_timestamp'], read_stamp_cdr(msg)))
                 node.create_subscription(message_class(FLEET_POSES.ros_type), FLEET_POSES.name(),
                                          cast(Any, poses), QUEUE, raw=True)
             _spin(node, STARTUP_TIMEOUT, lambda: len(heard) == len(names),
@@ -287,6 +308,7 @@ def node_figures(trigger: str = 'odometry', robots: int = 6, seconds: float = 20
             'commands_per_s_slowest': float(rates.min()),
             'commands_per_s_median': float(np.median(rates)),
             'odometry_per_s': float(np.median([len(odom_sent[r]) for r in names])) / wall,
+            'simulator_realtime_factor': _realtime_factor(sim_clock),
             'latency_median_ms': float(np.median(ms)),
             'latency_p99_ms': float(np.percentile(ms, 99)),
             'controller_cpu_per_command_ms': 1e3 * controller_cpu / max(commands, 1),
