@@ -50,7 +50,7 @@ from typing import Tuple, Union
 import numpy as np
 
 from wpfcbf_ros.constants import StallState
-from wpfcbf_ros.control.exact2d import min_norm_2d_joint, SoftTracking
+from wpfcbf_ros.control.exact2d import SoftTracking
 from wpfcbf_ros.params.views import ControllerDeadlock
 
 __all__ = ['INTO_BLOCKER', 'StallDetector', 'activation_reach', 'choose_senses',
@@ -232,6 +232,5 @@ def detour_commands(grad_omega: np.ndarray, phi: np.ndarray, sense: np.ndarray,
     feasible (k,) and the FCBF slack (k,); where infeasible the caller goes down the ordinary
     ladder.
     """
-    problem = detour_problem(grad_omega, phi, sense, blocked, lie, b, g, h, deadlock, l)
-    u, ok = problem.solution(min_norm_2d_joint(problem.rows()))
+    u, ok = detour_problem(grad_omega, phi, sense, blocked, lie, b, g, h, deadlock, l).solve()
     return u, ok, np.maximum(0.0, b - np.einsum('nd,nd->n', lie, u))

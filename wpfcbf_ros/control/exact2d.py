@@ -34,10 +34,10 @@ import numpy as np
 
 from wpfcbf_ros.constants import FEASIBILITY_TOLERANCE, PARALLEL
 
-__all__ = ['JOINT_ROBOTS', 'Answer', 'PenalisedRows', 'Problem', 'SoftTracking', 'min_norm_2d',
-           'min_norm_2d_batch', 'min_norm_2d_by_row', 'min_norm_2d_joint', 'min_penalised_2d',
-           'min_penalised_2d_batch', 'min_penalised_2d_by_row', 'min_tracking_soft_2d_batch',
-           'one_sided']
+__all__ = ['JOINT_ROBOTS', 'Answer', 'PenalisedRows', 'Problem', 'SoftTracking', 'joins',
+           'min_norm_2d', 'min_norm_2d_batch', 'min_norm_2d_by_row', 'min_norm_2d_joint',
+           'min_penalised_2d', 'min_penalised_2d_batch', 'min_penalised_2d_by_row',
+           'min_tracking_soft_2d_batch', 'one_sided']
 
 #: A set of :func:`min_norm_2d_by_row` problems: its rows ``(g0, g1, h)``, each (m, n).
 Problem = Tuple[np.ndarray, np.ndarray, np.ndarray]
@@ -397,6 +397,11 @@ class PenalisedRows(NamedTuple):
         return self.u_star + np.einsum('nde,ne->nd', self.m, z)
 
 
+def joins(robots: int) -> bool:
+    """Return whether :func:`min_norm_2d_joint` solves sets of ``robots`` robots in one call."""
+    return robots <= JOINT_ROBOTS
+
+
 def min_norm_2d_joint(problems: Sequence[Problem],
                       tol: float = FEASIBILITY_TOLERANCE) -> List[Answer]:
     """
@@ -408,7 +413,7 @@ def min_norm_2d_joint(problems: Sequence[Problem],
     mostly per stage, not per robot, so that one call costs about what its largest set alone
     would.
     """
-    if len(problems) == 1 or sum(h.shape[1] for _, _, h in problems) > JOINT_ROBOTS:
+    if len(problems) == 1 or not joins(sum(h.shape[1] for _, _, h in problems)):
         return [min_norm_2d_by_row(*problem, tol) for problem in problems]
     rows = max(h.shape[0] for _, _, h in problems)
     ends = np.cumsum([h.shape[1] for _, _, h in problems])
@@ -439,8 +444,7 @@ def min_tracking_soft_2d_batch(a: np.ndarray, b: np.ndarray, weight: Union[float
     robot is infeasible exactly when its hard rows are. Returns ``u`` (n, 2) and ``feasible``
     (n,).
     """
-    problem = SoftTracking.of(a, b, weight, g, h, nominal, omega_scale)
-    return problem.solution(min_norm_2d_joint(problem.rows(), tol))
+    return SoftTracking.of(a, b, weight, g, h, nominal, omega_scale).solve(tol)
 
 
 class SoftTracking(NamedTuple):
@@ -491,3 +495,7 @@ class SoftTracking(NamedTuple):
                               np.inf)
         w = np.where((value_soft < value_hard)[:, None], w_soft, w_hard)
         return (self.nominal + w) * self.unscale, ok_hard | ok_soft
+
+    def solve(self, tol: float = FEASIBILITY_TOLERANCE) -> Answer:
+        """Return ``u`` (n, 2) and ``feasible`` (n,): :meth:`solution` of its own call."""
+        return self.solution(min_norm_2d_joint(self.rows(), tol))

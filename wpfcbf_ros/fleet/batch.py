@@ -40,9 +40,8 @@ from wpfcbf_ros.constants import (FEASIBILITY_TOLERANCE, QP_STATUSES, QpStatus, 
 from wpfcbf_ros.control.controller import barrier_from_parameters, row_builder
 from wpfcbf_ros.control.deadlock import (activation_reach, choose_senses, detour_problem,
                                          StallDetector)
-from wpfcbf_ros.control.exact2d import (Answer, JOINT_ROBOTS, min_norm_2d_by_row,
-                                        min_norm_2d_joint, min_penalised_2d_by_row,
-                                        PenalisedRows, Problem)
+from wpfcbf_ros.control.exact2d import (Answer, joins, min_norm_2d_by_row, min_norm_2d_joint,
+                                        min_penalised_2d_by_row, PenalisedRows, Problem)
 from wpfcbf_ros.control.exact_qp import ExactQp
 from wpfcbf_ros.control.holding import hold_commands
 from wpfcbf_ros.control.ladder import FCBF_WEIGHT
@@ -249,12 +248,12 @@ class FleetController:
 
             The all-hard rung, and ``extra``, in one call, with the FCBF-relaxed rung of the
             robots likely to need it (the all-hard rung infeasible for sure, or last step) when
-            they fit in one call (:data:`~wpfcbf_ros.control.exact2d.JOINT_ROBOTS`); then the
+            they fit in one call (:func:`~wpfcbf_ros.control.exact2d.joins`); then the
             relaxed rung of any other robot that needs it, and robot by robot what is left.
             """
             maybe = np.flatnonzero(todo & possible)
             guess = np.flatnonzero(todo & likely)
-            if maybe.size + guess.size + sum(h.shape[1] for _, _, h in extra) > JOINT_ROBOTS:
+            if not joins(maybe.size + guess.size + sum(h.shape[1] for _, _, h in extra)):
                 guess = guess[:0]
             relaxed = _RelaxedRung(lie, b, hard, guess)
             answers = min_norm_2d_joint([(rows.g0[:, maybe], rows.g1[:, maybe],

@@ -253,19 +253,20 @@ class ControllerLogic(NodeLogic):
         checks is stored here without a call per pose (the fleet controller's members take N
         poses each per step); any other goes through :meth:`take_odometry`, which counts why.
         """
+        if checked is None:
+            checked = [False] * len(poses)
         stamps, kept = self._stamps, self._poses
         timeout = self.view.odom_timeout
         for other, i in self._fleet_index:
             msg = poses[i]
-            if checked is not None and checked[i] and \
+            if checked[i] and \
                     _stamp_problem(msg.stamp, stamps.get(other, -math.inf), now, timeout) is None:
                 stamps[other] = msg.stamp
                 kept[other] = (msg.x, msg.y, msg.phi)
             else:
-                self.take_odometry(other, msg, now, checked is not None and checked[i])
+                self.take_odometry(other, msg, now, checked[i])
         own = self._own_index
-        return self.take_odometry(self.robot, poses[own], now,
-                                  checked is not None and checked[own])
+        return self.take_odometry(self.robot, poses[own], now, checked[own])
 
     def accept_fleet_poses(self, msg: FleetPoses) -> bool:
         """Return whether ``msg`` has a pose for each robot of ``fleet_order``; count it if not."""
