@@ -237,10 +237,24 @@ def test_the_robots_nodes_take_the_command_line_without_the_process_node_name():
                                      '/robot_1/odom:=/mocap/1', '-p', 'qp.solver:=exact']
 
 
+def _loads_scipy_spatial(code: str) -> bool:
+    out = subprocess.run([sys.executable, '-c', f'import sys\n{code}\n'
+                          'print("SPATIAL", "scipy.spatial" in sys.modules)'],
+                         capture_output=True, text=True, check=True).stdout
+    assert 'SPATIAL' in out, out[-500:]
+    return 'SPATIAL True' in out
+
+
 def test_the_node_logics_start_without_scipy_spatial():
-    """A node's start-up loads no k-d tree: only the fleet step builds one, when it runs."""
-    code = ('import sys\nimport wpfcbf_ros.nodes\nimport wpfcbf_ros.fleet.batch\n'
-            'print("SPATIAL", "scipy.spatial" in sys.modules)')
-    out = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
-                         check=True).stdout
-    assert 'SPATIAL False' in out, out[-500:]
+    """A node's start-up loads no k-d tree: only the fleet step does, built for a fleet."""
+    assert not _loads_scipy_spatial('import wpfcbf_ros.nodes\nimport wpfcbf_ros.fleet.batch\n'
+                                    'from wpfcbf_ros.nodes import ControllerLogic\n'
+                                    'ControllerLogic({"robot_name": "a"})')
+
+
+def test_a_fleet_controller_is_ready_to_step_once_built():
+    """Its batch (and the k-d tree it loads) is built with it, not in its first step."""
+    assert _loads_scipy_spatial(
+        'from wpfcbf_ros.nodes import ControllerLogic\n'
+        'from wpfcbf_ros.nodes.fleet_controller import FleetControllerLogic\n'
+        'FleetControllerLogic([ControllerLogic({"robot_name": "a", "qp.solver": "exact"})])')

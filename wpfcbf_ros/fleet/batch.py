@@ -111,6 +111,9 @@ class FleetController:
         #: The holding ring (``deadlock.admission: supervisor``), else None.
         self.entry = EntryGeometry(self.barrier, v.admission.hold_distance) \
             if v.deadlock.admission == 'supervisor' else None
+        # imported here, once: a process of one robot's controller never loads scipy.spatial
+        from scipy.spatial import cKDTree  # noqa: PLC0415
+        self._kd_tree = cKDTree
 
     def restart_progress(self, robot: int) -> None:
         """Forget ``robot``'s stall-detection progress (re-enabled after a pause)."""
@@ -131,9 +134,7 @@ class FleetController:
         safety = self.view.safety
         n = len(r)
         index = np.flatnonzero(finite)
-        # imported here: a process of one robot's controller never loads scipy.spatial
-        from scipy.spatial import cKDTree  # noqa: PLC0415
-        pairs = cKDTree(r[index]).query_pairs(safety.neighbour_radius, output_type='ndarray')
+        pairs = self._kd_tree(r[index]).query_pairs(safety.neighbour_radius, output_type='ndarray')
         i, j = index[pairs[:, 0]], index[pairs[:, 1]]
         x, y = r[:, 0], r[:, 1]
         dx, dy = x[i] - x[j], y[i] - y[j]            # each pair once; reversed, -dx exactly

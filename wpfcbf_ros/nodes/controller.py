@@ -506,13 +506,17 @@ class ControllerLogic(NodeLogic):
         lists (one period of lag is normal: under the ``odometry`` trigger the own odometry can
         arrive before a neighbour's of the same step).
         """
+        stamps = self._stamps
+        own = stamps[self.robot]
+        ages = [own - stamps[n] for n in names]
+        if not ages or max(ages) <= 0.0:        # every pose of one instant: nothing to grow
+            self.stale = ()
+            return [0.0] * len(ages), []
+        ages = [max(0.0, age) for age in ages]
         v = self.view
         actuator = v.actuator
         speed = virtual_point_speed(actuator.model, actuator.max_linear_speed,
                                     actuator.base_length, actuator.max_angular_speed, v.nid.l)
-        stamps = self._stamps
-        own = stamps[self.robot]
-        ages = [max(0.0, own - stamps[n]) for n in names]
         stale, timeout = STALE_PERIODS / v.rate_hz, v.neighbour_timeout
         self.stale = tuple(n for n, age in zip(names, ages, strict=True) if age > stale)
         lost = [n for n, age in zip(names, ages, strict=True) if age > timeout]
@@ -567,10 +571,11 @@ class ControllerLogic(NodeLogic):
         stale neighbours, the inputs rejected, whether Upsilon >= 0 and whether |L_g Upsilon|
         < ``deadlock.delta``. So Algorithm 1 switches at the step it would with every status.
         """
-        rate = self.params['status.rate_hz']
+        v = self.view
+        rate = v.status.rate_hz
         state = (status.qp_status, status.stage, status.deadlock, status.reason,
                  status.stale_neighbours, status.rejected_inputs, status.upsilon >= 0.0,
-                 status.lie_norm < self.params['deadlock.delta'], status.enabled)
+                 status.lie_norm < v.deadlock.delta, status.enabled)
         last_state, last_stamp = self._status_sent
         if rate > 0.0 and state == last_state and \
                 last_stamp <= status.stamp < last_stamp + TRIGGER_SLACK / rate:

@@ -268,8 +268,10 @@ class FleetControllerLogic(NodeLogic):
     def refresh(self, robot: str) -> None:
         """Take note of a change of ``robot``'s parameters (which batch it joins)."""
         member = self.members[robot]
-        self._keys[robot] = _step_key(member.params)
-        self._exact[robot] = member.view.qp.solver == 'exact'
+        key = self._keys[robot] = _step_key(member.params)
+        exact = self._exact[robot] = member.view.qp.solver == 'exact'
+        if exact and key not in self._batches:     # built now, not in the robot's next step
+            self._batches[key] = FleetController(member.params)
 
     def _complete(self) -> bool:
         """Return whether every member heard from lately has reported the newest instant."""
@@ -360,9 +362,7 @@ class FleetControllerLogic(NodeLogic):
                ) -> Dict[str, ControlResult]:
         """Step ``robots`` (one step key) in one call; return the answers it did not stop."""
         start = time.perf_counter()
-        fleet = self._batches.get(key)
-        if fleet is None:
-            fleet = self._batches[key] = FleetController(self.members[robots[0]].params)
+        fleet = self._batches[key]
         n = len(self._order)
         array = np.full((n, 3), np.nan)
         mu1 = np.full(n, fleet.view.barrier.mu1)
