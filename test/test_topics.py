@@ -157,13 +157,19 @@ WRITTEN = [(topic, message) for topic, message in MESSAGES
 WRITTEN += [('/robot_2/cmd_vel', Velocity(1.0, float('nan'), 0.3)),      # sent as zero
             ('/robot_1/odom', Odometry(-1.0, 0.0, 0.0, 3.0, 0.0, 0.0)),    # stamped 0
             ('/robot_1/fcbf_status', ControllerStatus(0.5, 'robot_1', 'nominal', 0.0, 0.0,
-                                                      'solved', 0.0, 0.0, 0.0, 'ü ✓'))]
+                                                      'solved', 0.0, 0.0, 0.0, 'ü ✓')),
+            ('/fleet/markers', MarkerArray(0.0, ())),
+            ('/fleet/markers', MarkerArray(3.5, (                     # no points, odd lengths
+                Marker('robots', 1, 'arrow', 0.1, 0.2, -2.5, (0.1, 0.02, 0.03)),
+                Marker('ab', 2, 'sphere', text='ü'),
+                Marker('ab', 4, 'cylinder', scale=(0.5, 0.5, 0.01), color=(0.0, 0.5, 1.0, 0.25)),
+                Marker('c', 7, 'line_strip', points=((1.0, 2.0),)))))]
 
 
 def test_poses_commands_statuses_and_the_clock_are_written_as_bytes():
     assert {spec.pattern for spec in topics.TOPICS if spec.encode_cdr} == {
         '/{robot}/odom', '/fleet/poses', '/{robot}/cmd_vel', '/{robot}/fcbf_status',
-        '/{robot}/admission', '/clock', '/fleet/events', '/fleet/status'}
+        '/{robot}/admission', '/clock', '/fleet/events', '/fleet/status', '/fleet/markers'}
     assert topics.route('/robot_1/cmd_vel').cdr_encoder(True) is None
 
 

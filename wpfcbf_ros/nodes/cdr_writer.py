@@ -28,11 +28,12 @@ import struct
 from typing import Iterable, List, Tuple
 
 from wpfcbf_ros.core.angles import quaternion_from_yaw
-from wpfcbf_ros.nodes.messages import FleetPoses, Odometry, Velocity
+from wpfcbf_ros.nodes.messages import FleetPoses, MARKER_KINDS, MarkerArray, Odometry, Velocity
 from wpfcbf_ros.nodes.status_codec import Diagnostic
 from wpfcbf_ros.nodes.wire import base_frame, ODOM_FRAME, seconds_to_stamp
 
-__all__ = ['clock_cdr', 'diagnostic_cdr', 'fleet_poses_cdr', 'odometry_cdr', 'twist_cdr']
+__all__ = ['clock_cdr', 'diagnostic_cdr', 'fleet_poses_cdr', 'marker_array_cdr', 'odometry_cdr',
+           'twist_cdr']
 
 #: The encapsulation header of little-endian CDR (XCDR1, a final type).
 CDR_LE = b'\x00\x01\x00\x00'
@@ -42,6 +43,11 @@ _TWIST = struct.Struct('<6d')
 #: Pose (3 + 4), its covariance (36), twist (3 + 3) and its covariance (36) of an Odometry.
 _ODOMETRY_TAIL = struct.Struct('<85d')
 _ZEROS = (0.0,) * 36
+_I32X3 = struct.Struct('<3i')
+#: A marker's pose (position, quaternion) and scale.
+_POSE_SCALE = struct.Struct('<10d')
+#: A marker's colour, its lifetime (0: forever) and ``frame_locked`` (false).
+_COLOR_LIFETIME = struct.Struct('<4fiI?')
 
 
 class _Payload:
@@ -134,3 +140,39 @@ def _pairs(payload: _Payload, pairs: Iterable[Tuple[str, str]]) -> None:
     for key, value in pairs:
         payload.string(key)
         payload.string(value)
+
+
+def marker_array_cdr(markers: MarkerArray) -> bytes:
+    """
+    Return the visualization_msgs/MarkerArray of the supervisor's markers.
+
+    Each marker as :func:`~wpfcbf_ros.nodes.wire.fill_marker` fills it: frame ``odom``, stamped
+    with the array's time, action ADD, no lifetime; no per-point colours, texture or mesh.
+    """
+    payload = _Payload()
+    payload.put(_U32.pack(len(markers.markers)), 4)
+    for marker in markers.markers:
+        _stamp(payload, markers.stamp)
+        payload.string(ODOM_FRAME)
+        payload.string(marker.ns)
+        payload.put(_I32X3.pack(marker.id, MARKER_KINDS[marker.kind], 0), 4)
+        payload.put(_POSE_SCALE.pack(marker.x, marker.y, 0.0, *quaternion_from_yaw(marker.yaw),
+                                     *marker.scale), 8)
+        payload.put(_COLOR_LIFETIME.pack(*marker.color, 0, 0, False), 4)
+        payload.put(_U32.pack(len(marker.points)), 4)
+        if marker.points:
+            payload.put(struct.pack(f'<{3 * len(marker.points)}d',
+                                    *(v for x, y in marker.points for v in (x, y, 0.0))), 8)
+        payload.put(_U32.pack(0), 4)                   # colors
+        payload.string('')                            # texture_resource
+        _stamp(payload, 0.0)                          # texture: header, format, data
+        payload.string('')
+        payload.string('')
+        payload.put(_U32.pack(0), 4)
+        payload.put(_U32.pack(0), 4)                   # uv_coordinates
+        payload.string(marker.text)
+        payload.string('')                            # mesh_resource
+        payload.string('')                            # mesh_file: filename, data
+        payload.put(_U32.pack(0), 4)
+        payload.put(b'\x00', 1)                       # mesh_use_embedded_materials
+    return payload.data()

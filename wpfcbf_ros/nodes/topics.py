@@ -49,8 +49,8 @@ from wpfcbf_ros.nodes.diagnostics import DiagnosticRecord, DiagnosticReport
 from wpfcbf_ros.nodes.messages import (Admission, Clock, ControllerStatus, FleetEvents,
                                        FleetPoses, FleetStatus, MarkerArray, Odometry,
                                        ParameterChange, PoseReset, Velocity)
-from wpfcbf_ros.nodes.cdr_writer import (clock_cdr, diagnostic_cdr, fleet_poses_cdr, odometry_cdr,
-                                         twist_cdr)
+from wpfcbf_ros.nodes.cdr_writer import (clock_cdr, diagnostic_cdr, fleet_poses_cdr,
+                                         marker_array_cdr, odometry_cdr, twist_cdr)
 from wpfcbf_ros.nodes.odometry_cdr import read_fleet_poses_cdr, read_odometry_cdr
 from wpfcbf_ros.nodes.status_codec import (admission_diagnostic, admission_from_pairs,
                                            Diagnostic, events_diagnostic, events_from_pairs,
@@ -261,6 +261,10 @@ def _clock_cdr(clock: Clock, robot: str) -> bytes:
     return clock_cdr(clock.stamp)
 
 
+def _marker_array_cdr(markers: MarkerArray, robot: str) -> bytes:
+    return marker_array_cdr(markers)
+
+
 def _diagnostic_cdr(to_diagnostic: Callable[[Any], Diagnostic]) -> Callable[[Any, str], bytes]:
     def encode(message: Any, robot: str) -> bytes:
         return diagnostic_cdr(to_diagnostic(message))
@@ -449,7 +453,8 @@ FLEET_STATUS = TopicSpec('/fleet/status', DIAGNOSTIC_TYPE, FleetStatus, PUBLISHE
                          flow='supervisor')
 #: The supervisor's markers of G and the robots (frame ``odom``), for RViz and Foxglove.
 MARKERS = TopicSpec('/fleet/markers', 'visualization_msgs/msg/MarkerArray', MarkerArray,
-                    PUBLISHED, _markers, _read_markers, flow='supervisor → RViz, Foxglove')
+                    PUBLISHED, _markers, _read_markers, encode_cdr=_marker_array_cdr,
+                    flow='supervisor → RViz, Foxglove')
 #: Poses to set in the simulator (child frame ``<robot>/base_link`` names the robot).
 SET_POSE = TopicSpec('/unicycle_sim/set_pose', ODOMETRY_TYPE, PoseReset, PUBLISHED, _pose_reset,
                      _read_pose_reset, flow='anyone → simulator')
