@@ -33,8 +33,9 @@ their initial poses and per-robot overrides come from it, written as a parameter
 node takes after ``params_file`` (so it wins), and its topic remappings go to every node.
 ``sim:=false`` starts no simulator: the robots are real, nothing publishes ``/clock`` and
 ``use_sim_time`` (which follows ``sim``) is false.
-``pose_source:=fleet_poses`` has every controller take the poses from ``/fleet/poses``
-(``controller_settings``: a parameter file after the others, whose blocks win).
+``pose_source:=fleet_poses`` has every controller and the supervisor take the poses from
+``/fleet/poses`` (``pose_source_settings``: a parameter file after the others, whose blocks
+win).
 ``managed:=true`` starts every node as a lifecycle node (the ``*_managed`` executables) and
 brings each up as soon as it can: configure once its services answer, activate once configured.
 """
@@ -54,7 +55,7 @@ from launch_ros.substitutions import FindPackageShare
 from lifecycle_msgs.msg import Transition
 
 from wpfcbf_ros.params.fleet_description import load_fleet_description, write_parameter_file
-from wpfcbf_ros.runs.launch_plan import CONTROLLERS, controller_settings, described, fleet_nodes
+from wpfcbf_ros.runs.launch_plan import CONTROLLERS, described, fleet_nodes, pose_source_settings
 from wpfcbf_ros.params.yaml_file import load_parameter_file
 
 
@@ -76,7 +77,7 @@ def launch_fleet(context: LaunchContext):
                        count, shutdown, _flag(context, 'use_sim_time'),
                        LaunchConfiguration('controllers').perform(context),
                        _flag(context, 'sim'), _flag(context, 'managed'))
-    settings = controller_settings(plan, LaunchConfiguration('pose_source').perform(context))
+    settings = pose_source_settings(plan, LaunchConfiguration('pose_source').perform(context))
     files = [params_file]
     remappings = []
     folder = tempfile.mkdtemp(prefix='wpfcbf_fleet_') \
@@ -146,7 +147,8 @@ def generate_launch_description() -> LaunchDescription:
                               description='run every node as a lifecycle node, brought up '
                                           'through configure and activate'),
         DeclareLaunchArgument('pose_source', default_value='',
-                              description='every controller\'s pose_source: odometry, or '
+                              description='every controller\'s and the supervisor\'s '
+                                          'pose_source: odometry, or '
                                           'fleet_poses (every pose in one /fleet/poses message, '
                                           'which the simulator publishes); empty: as the '
                                           'parameter file says'),

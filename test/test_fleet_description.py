@@ -23,11 +23,12 @@ from wpfcbf_ros.cli.main import main as wpfcbf
 from wpfcbf_ros.errors import ParameterError
 from wpfcbf_ros.params.fleet_description import (load_fleet_description,
                                                  parse_fleet_description)
-from wpfcbf_ros.params.schema import CONTROLLER
+from wpfcbf_ros.params.schema import CONTROLLER, SUPERVISOR
 from wpfcbf_ros.params.yaml_file import load_parameter_file, merge_sources, node_overrides
 from wpfcbf_ros.robotarium.export import export_submission
 from wpfcbf_ros.runs.config import load_fleet_config, write_described_parameters
-from wpfcbf_ros.runs.launch_plan import controller_settings, described, fleet_nodes
+from wpfcbf_ros.runs.launch_plan import (described, fleet_nodes, pose_source_settings,
+                                         SUPERVISOR_FQN)
 
 ROOT = Path(__file__).resolve().parents[1]
 CASE_STUDY = ROOT / 'config' / 'case_study.yaml'
@@ -91,14 +92,16 @@ def test_the_launch_lines_pose_source_wins_over_the_file_and_the_description(tmp
         'odometry'
     for controllers in ('per_robot', 'fleet'):
         plan = fleet_nodes(blocks, str(path), 2, controllers=controllers)
-        launched = merge_sources([blocks, controller_settings(plan, 'fleet_poses')])
+        launched = merge_sources([blocks, pose_source_settings(plan, 'fleet_poses')])
+        assert node_overrides(launched, SUPERVISOR_FQN, SUPERVISOR)['pose_source'] == \
+            'fleet_poses'
         for robot in ('alpha', 'robot_2'):
             assert node_overrides(launched, f'/{robot}/controller', CONTROLLER)[
                 'pose_source'] == 'fleet_poses'
         assert 'pose_source' not in node_overrides(launched, '/robot_1/controller', CONTROLLER)
-        assert controller_settings(plan, '') == {}
+        assert pose_source_settings(plan, '') == {}
         with pytest.raises(ParameterError, match='pose_source: expected one of'):
-            controller_settings(plan, 'mocap')
+            pose_source_settings(plan, 'mocap')
 
 
 def test_a_description_of_the_first_robots_only(three):

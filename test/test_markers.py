@@ -29,8 +29,9 @@ from wpfcbf_ros.nodes.bus import InProcessBus
 from wpfcbf_ros.nodes.supervisor import SupervisorLogic
 from wpfcbf_ros.params.views import Barrier
 from wpfcbf_ros.nodes.markers import boundary_points, STAGE_COLOURS
-from wpfcbf_ros.nodes.messages import ControllerStatus, MarkerArray, Odometry
-from wpfcbf_ros.nodes.topics import MARKERS_TOPIC
+from wpfcbf_ros.nodes.messages import (ControllerStatus, FleetPoses, MarkerArray,
+                                       Odometry)
+from wpfcbf_ros.nodes.topics import FLEET_POSES_TOPIC, MARKERS_TOPIC
 
 ROOT = Path(__file__).resolve().parents[1]
 CONFIG = load_fleet_config(None)
@@ -85,6 +86,24 @@ def test_markers_hz_zero_publishes_nothing_and_subscribes_to_no_odometry():
     assert supervisor.markers_callback(1.0) == []
     with pytest.raises(ParameterError, match='markers_hz'):
         SupervisorLogic(dict(CONFIG.supervisor, markers_hz=-1.0))
+
+
+def test_with_pose_source_fleet_poses_the_markers_come_from_one_message():
+    robots = CONFIG.supervisor['robots']
+    poses = [Odometry(0.5, 0.1 * i, -0.2 * i, 0.3 * i) for i in range(len(robots))]
+    by_odometry = SupervisorLogic(CONFIG.supervisor)
+    for robot, odom in zip(robots, poses, strict=True):
+        by_odometry.subscriptions()[f'/{robot}/odom'](odom, 0.5)
+    by_fleet = SupervisorLogic(dict(CONFIG.supervisor, pose_source='fleet_poses'))
+    handlers = by_fleet.subscriptions()
+    assert FLEET_POSES_TOPIC in handlers and not any(t.endswith('/odom') for t in handlers)
+    handlers[FLEET_POSES_TOPIC](FleetPoses(0.5, tuple(poses)), 0.5)
+    assert markers_of(by_fleet) == markers_of(by_odometry)
+    handlers[FLEET_POSES_TOPIC](FleetPoses(0.6, tuple(poses[1:])), 0.6)   # one pose short
+    assert markers_of(by_fleet) == markers_of(by_odometry)
+    assert sum(by_fleet.rejected.values()) == 1
+    off = SupervisorLogic(dict(CONFIG.supervisor, pose_source='fleet_poses', markers_hz=0.0))
+    assert FLEET_POSES_TOPIC not in off.subscriptions()      # nothing reads the poses
 
 
 def test_case_study_publishes_markers_at_markers_hz_without_changing_the_run():

@@ -32,11 +32,11 @@ from wpfcbf_ros.fleet.algorithm1 import Algorithm1, resolve_mu_safe
 from wpfcbf_ros.nodes.diagnostics import DiagnosticRecord, supervisor_record
 from wpfcbf_ros.nodes.logic import Handler, NodeLogic, Publication
 from wpfcbf_ros.nodes.markers import fleet_markers, supervisor_boundary
-from wpfcbf_ros.nodes.messages import (Admission, ControllerStatus, FleetEvents, FleetStatus,
-                                       Odometry, ParameterChange)
+from wpfcbf_ros.nodes.messages import (Admission, ControllerStatus, FleetEvents, FleetPoses,
+                                       FleetStatus, Odometry, ParameterChange)
 from wpfcbf_ros.nodes.topics import (admission_topic, controller_fqn, EVENTS_TOPIC,
-                                     FLEET_STATUS_TOPIC, MARKERS_TOPIC, odom_topic,
-                                     parameter_topic, status_topic)
+                                     FLEET_POSES_TOPIC, FLEET_STATUS_TOPIC, MARKERS_TOPIC,
+                                     odom_topic, parameter_topic, status_topic)
 from wpfcbf_ros.params.schema import SUPERVISOR
 from wpfcbf_ros.params.validate import validate_parameters
 from wpfcbf_ros.params.views import SupervisorParameters
@@ -62,6 +62,9 @@ class SupervisorLogic(NodeLogic):
     may enter G (:class:`~wpfcbf_ros.fleet.admission.AdmissionPlanner`) and publishes each
     robot's admission on ``/<robot>/admission``. A held robot is not in Algorithm 1 until it is
     admitted: its reports are not acted on.
+
+    With ``pose_source: fleet_poses`` it takes those poses from ``/fleet/poses`` instead, in
+    the order of ``robots``: one message a step instead of one per robot.
     """
 
     kind = 'supervisor'
@@ -99,11 +102,15 @@ class SupervisorLogic(NodeLogic):
         self.heard: Set[str] = set()
 
     def subscriptions(self) -> Dict[str, Handler]:
-        """Return the statuses, the simulator's events, and odometry (markers or admission on)."""
+        """Return the statuses, the simulator's events, and the poses (markers or admission on)."""
         subs: Dict[str, Handler] = {status_topic(name): self.status_callback
                                     for name in self.view.robots}
         subs[EVENTS_TOPIC] = self.events_callback
-        if self.markers_on or self.admission is not None:
+        if not (self.markers_on or self.admission is not None):
+            return subs
+        if self.view.pose_source == 'fleet_poses':
+            subs[FLEET_POSES_TOPIC] = self.fleet_poses_callback
+        else:
             subs.update({odom_topic(name): self._odom_callback(name)
                          for name in self.view.robots})
         return subs
@@ -128,6 +135,16 @@ class SupervisorLogic(NodeLogic):
             self.poses[robot] = msg
             return []
         return callback
+
+    def fleet_poses_callback(self, msg: FleetPoses, now: float) -> List[Publication]:
+        """Take every robot's pose from ``/fleet/poses``, in the order of ``robots``."""
+        robots = self.view.robots
+        if len(msg.poses) != len(robots):
+            self.reject(f'{FLEET_POSES_TOPIC} with {len(msg.poses)} poses for the '
+                        f'{len(robots)} robots')
+            return []
+        self.poses.update(zip(robots, msg.poses, strict=True))
+        return []
 
     def status_callback(self, msg: ControllerStatus, now: float) -> List[Publication]:
         """

@@ -162,6 +162,9 @@ FILTER = _table(
               minimum=0.0, exclusive_minimum=True),
 )
 
+#: Where a node takes the robots' poses: one odometry topic per robot, or ``/fleet/poses``.
+POSE_SOURCES = ('odometry', 'fleet_poses')
+
 CONTROLLER = _table(
     ParamSpec('robot_name', 'string', '', 'this robot (empty: the node namespace)',
               read_only=True),
@@ -172,7 +175,7 @@ CONTROLLER = _table(
               '/<name>/odom) or fleet_poses (the own and the neighbours\' from /fleet/poses, '
               'every robot\'s pose in one message, which the simulator publishes, in the order '
               'of fleet_order): one message a step instead of one per robot',
-              choices=('odometry', 'fleet_poses'), read_only=True),
+              choices=POSE_SOURCES, read_only=True),
     ParamSpec('fleet_order', 'string_array', (),
               'the robots of /fleet/poses, in its order (pose_source: fleet_poses; the '
               'launch files set it to robots)', read_only=True),
@@ -319,6 +322,11 @@ SUPERVISOR = _table(
     ParamSpec('shutdown_on_converged', 'bool', False, 'exit once every robot has converged'),
     ParamSpec('markers_hz', 'double', 2.0, 'rate of the markers on /fleet/markers (Hz); 0 '
               'publishes none', minimum=0.0, read_only=True),
+    ParamSpec('pose_source', 'string', 'odometry',
+              'where the robots\' poses come from, for the markers and the admission: odometry '
+              '(each robot\'s /<name>/odom) or fleet_poses (/fleet/poses, every robot\'s pose '
+              'in one message, in the order of robots, as the simulator publishes it)',
+              choices=POSE_SOURCES, read_only=True),
     ParamSpec('safety.distance', 'double', 0.2, 'the controllers\' safety distance: the '
               'diameter of the safety discs on /fleet/markers, and the spacing in the warning '
               'when the fleet exceeds what G holds (m)', minimum=0.0, exclusive_minimum=True),

@@ -630,6 +630,10 @@ class SupervisorParameters:
     shutdown_on_converged: bool
     #: rate of the markers on /fleet/markers (Hz); 0 publishes none
     markers_hz: float
+    #: where the robots' poses come from, for the markers and the admission: odometry (each robot's
+    #: /<name>/odom) or fleet_poses (/fleet/poses, every robot's pose in one message, in the order
+    #: of robots, as the simulator publishes it)
+    pose_source: str
     #: run on simulated time from /clock (rosgraph_msgs/Clock), published by unicycle_sim
     use_sim_time: bool
     #: rclpy executor: events (rclpy.experimental.EventsExecutor; an rclpy older than 7.1.4 falls
@@ -661,6 +665,7 @@ class SupervisorParameters:
             switch_transport=str(values['switch_transport']),
             shutdown_on_converged=bool(values['shutdown_on_converged']),
             markers_hz=float(values['markers_hz']),
+            pose_source=str(values['pose_source']),
             use_sim_time=bool(values['use_sim_time']),
             executor=str(values['executor']),
             deadlock=SupervisorDeadlock.from_values(values),

@@ -95,7 +95,8 @@ def _fleet_file(robots: int, folder: Path, trigger: str = 'odometry',
     Return a copy of the case study's parameter file with ``robots`` robots and ``trigger``.
 
     ``control.trigger`` and ``pose_source`` go into the file's block of every controller
-    node, which both deployments read. Beyond the case study's six, the robots start on a
+    node, which both deployments read, and ``pose_source`` into the supervisor's, as the launch
+    line's ``pose_source`` sets it. Beyond the case study's six, the robots start on a
     random layout under the campaign rules; more robots than the case study's arena holds so
     start on the fleet-step benchmark's grid, in an arena grown to keep the density
     (:func:`~wpfcbf_ros.benchmarks.fleet_step.fleet_layout`).
@@ -104,6 +105,7 @@ def _fleet_file(robots: int, folder: Path, trigger: str = 'odometry',
     tree = yaml.safe_load(base.read_text())
     tree['/**/controller']['ros__parameters']['control.trigger'] = trigger
     tree['/**/controller']['ros__parameters']['pose_source'] = pose_source
+    tree['/supervisor']['ros__parameters']['pose_source'] = pose_source
     if robots != 6:
         config = load_fleet_config(base)
         try:

@@ -42,7 +42,8 @@ from wpfcbf_ros.params.validate import validate_parameters
 from wpfcbf_ros.params.yaml_file import merge_sources, node_overrides, ParameterFile
 
 __all__ = ['CONTROLLERS', 'MANAGED_SUFFIX', 'SIMULATOR_FQN', 'SUPERVISOR_FQN', 'NodeLaunch',
-           'controller_settings', 'controller_values', 'described', 'fleet_nodes', 'managed_nodes']
+           'controller_values', 'described', 'fleet_nodes', 'managed_nodes',
+           'pose_source_settings']
 
 SIMULATOR_FQN = '/unicycle_sim'
 SUPERVISOR_FQN = '/supervisor'
@@ -115,15 +116,16 @@ def controller_values(robot: str, robots: List[str], use_sim_time: bool) -> Dict
             'fleet_order': list(robots), 'use_sim_time': use_sim_time}
 
 
-def controller_settings(plan: Sequence[NodeLaunch], pose_source: str = '') -> ParameterFile:
+def pose_source_settings(plan: Sequence[NodeLaunch], pose_source: str = '') -> ParameterFile:
     """
-    Return what the launch line sets for the controllers of ``plan``, as parameter-file blocks.
+    Return what the launch line's ``pose_source`` sets, as parameter-file blocks.
 
-    ``pose_source`` (empty: each controller's from the parameter file) in a block of each
+    ``pose_source`` (empty: each node's from the parameter file) in a block of each
     ``/<robot>/controller`` the plan starts (in a process of its own or in the fleet
-    controller's). A launch passes these after the parameter file and the fleet description,
-    and node-named blocks, so they win over both: rcl takes a node's blocks in the order their
-    names first appear, and a ``/**/controller`` block would lose to a robot's own.
+    controller's) and of the supervisor. A launch passes these after the parameter file and the
+    fleet description, and node-named blocks, so they win over both: rcl takes a node's blocks
+    in the order their names first appear, and a ``/**/controller`` block would lose to a
+    robot's own.
 
     Raises
     ------
@@ -135,7 +137,8 @@ def controller_settings(plan: Sequence[NodeLaunch], pose_source: str = '') -> Pa
         return {}
     validate_parameters(CONTROLLER, {'pose_source': pose_source})
     robots = next(spec for spec in plan if spec.fqn == SUPERVISOR_FQN).values['robots']
-    return {controller_fqn(robot): {'pose_source': pose_source} for robot in robots}
+    return {**{controller_fqn(robot): {'pose_source': pose_source} for robot in robots},
+            SUPERVISOR_FQN: {'pose_source': pose_source}}
 
 
 def described(blocks: ParameterFile, description: Optional[FleetDescription],
