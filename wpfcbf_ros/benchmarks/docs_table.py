@@ -54,7 +54,8 @@ def _nodes_table(nodes: Sequence[Dict[str, Any]], cores: int) -> List[str]:
              'process\'s peak RSS and the simulator\'s real-time factor (simulated seconds per '
              'second, from the stamps of the poses). The '
              'last column is the load the rest of the machine put on its cores meanwhile. '
-             'Poses: where the controllers take the poses (`pose_source`).', '']
+             'Poses: where the controllers and the supervisor take the poses (`pose_source`).',
+             '']
     rows = [[f'`{r["deployment"]}`', _poses(r), str(r['robots']), str(r['processes']),
              f'{r["commands_per_s_slowest"]:.1f}', f'{r["commands_per_s_median"]:.1f}',
              _g(r['latency_median_ms']), _g(r['latency_p99_ms']),
