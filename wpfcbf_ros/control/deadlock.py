@@ -51,6 +51,7 @@ import numpy as np
 
 from wpfcbf_ros.constants import StallState
 from wpfcbf_ros.control.exact2d import SoftTracking
+from wpfcbf_ros.control.ladder import row_slack
 from wpfcbf_ros.params.views import ControllerDeadlock
 
 __all__ = ['INTO_BLOCKER', 'StallDetector', 'activation_reach', 'choose_senses',
@@ -233,4 +234,4 @@ def detour_commands(grad_omega: np.ndarray, phi: np.ndarray, sense: np.ndarray,
     ladder.
     """
     u, ok = detour_problem(grad_omega, phi, sense, blocked, lie, b, g, h, deadlock, l).solve()
-    return u, ok, np.maximum(0.0, b - np.einsum('nd,nd->n', lie, u))
+    return u, ok, row_slack(lie, b, u)

@@ -53,6 +53,7 @@ import numpy as np
 
 from wpfcbf_ros.control.deadlock import detour_velocity, detour_weight
 from wpfcbf_ros.control.exact2d import min_tracking_soft_2d_batch
+from wpfcbf_ros.control.ladder import row_slack
 from wpfcbf_ros.core.angles import wrap_angle
 from wpfcbf_ros.core.entry_geometry import EntryGeometry
 from wpfcbf_ros.params.views import ControllerAdmission
@@ -132,4 +133,4 @@ def hold_commands(geometry: EntryGeometry, r: np.ndarray, phi: np.ndarray, gate:
     b = -gamma * (ring.omega(r[:, 0], r[:, 1]) - ring.abs_kappa)
     u, ok = min_tracking_soft_2d_batch(a, b, detour_weight(a, HOLD_WEIGHT, l), g, h, nominal,
                                        omega_scale=l)
-    return u, ok, np.maximum(0.0, b - np.einsum('nd,nd->n', a, u))
+    return u, ok, row_slack(a, b, u)

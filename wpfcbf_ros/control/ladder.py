@@ -34,7 +34,7 @@ import numpy as np
 
 from wpfcbf_ros.constants import QpStatus, ROW_TOLERANCE
 
-__all__ = ['FCBF_WEIGHT', 'SAFETY_WEIGHT', 'QpSolution', 'named_solution']
+__all__ = ['FCBF_WEIGHT', 'SAFETY_WEIGHT', 'QpSolution', 'named_solution', 'row_slack']
 
 #: Penalties of the FCBF slack and of the (much heavier) safety slack.
 FCBF_WEIGHT = 1e4
@@ -68,3 +68,8 @@ def named_solution(u: np.ndarray, fcbf_slack: float, safety_slack: float,
     else:
         status = QpStatus.OPTIMAL
     return QpSolution(u, status, fcbf_slack, safety_slack, iterations)
+
+
+def row_slack(a: np.ndarray, b: np.ndarray, u: np.ndarray) -> np.ndarray:
+    """Return each robot's slack of its soft row ``a u >= b`` at ``u``: ``max(0, b - a u)``."""
+    return np.maximum(0.0, b - np.einsum('nd,nd->n', a, u))

@@ -44,7 +44,7 @@ from wpfcbf_ros.control.exact2d import (Answer, joins, min_norm_2d_by_row, min_n
                                         min_penalised_2d_by_row, PenalisedRows, Problem)
 from wpfcbf_ros.control.exact_qp import ExactQp
 from wpfcbf_ros.control.holding import hold_commands
-from wpfcbf_ros.control.ladder import FCBF_WEIGHT
+from wpfcbf_ros.control.ladder import FCBF_WEIGHT, row_slack
 from wpfcbf_ros.control.rows import (ACTIVE_TOLERANCE, ActuatorLimits, FAMILIES, Pairs, QpRows,
                                      RowKind)
 from wpfcbf_ros.core.entry_geometry import EntryGeometry
@@ -268,7 +268,7 @@ class FleetController:
                 hit = rest[ok1]
                 u[hit] = u1[ok1]
                 status[hit] = QpStatus.FCBF_RELAXED
-                slack[hit] = np.maximum(0.0, b[hit] - np.einsum('nd,nd->n', lie[hit], u[hit]))
+                slack[hit] = row_slack(lie[hit], b[hit], u[hit])
                 for k in rest[~ok1]:
                     robot = int(ids[k])
                     sol = self._fallback.solve(self._builder.build_robot(
@@ -289,7 +289,7 @@ class FleetController:
             ud, okd = tracking.solution(ladder(~ok & ~detour, tracking.rows()))
             hit = d[okd]
             u[hit], ok[hit] = ud[okd], True
-            slack[hit] = np.maximum(0.0, b[hit] - np.einsum('nd,nd->n', lie[hit], u[hit]))
+            slack[hit] = row_slack(lie[hit], b[hit], u[hit])
             status[hit] = np.where(slack[hit] > ROW_TOLERANCE, QpStatus.FCBF_RELAXED,
                                    QpStatus.OPTIMAL)
             if not okd.all():
@@ -326,7 +326,7 @@ class FleetController:
                                               hard.g1[:, rest], hard_h)
             hit = rest[ok1]
             w[hit], ok[hit], status[hit] = w1[ok1], True, QpStatus.FCBF_RELAXED
-            slack[hit] = np.maximum(0.0, b[ok1] - np.einsum('nd,nd->n', lie[hit], w[hit]))
+            slack[hit] = row_slack(lie[hit], b[ok1], w[hit])
         u = np.where(ok[:, None], w + nominal, 0.0)
         u[ok] = _within_actuators(u[ok], self._builder.actuators)
         for i in np.flatnonzero(~ok):
