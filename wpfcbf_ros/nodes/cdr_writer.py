@@ -64,9 +64,13 @@ class _Payload:
         self.chunks.append(data)
         self.size += pad + len(data)
 
+    def count(self, n: int) -> None:
+        """Write a length: a sequence's element count, or a string's bytes."""
+        self.put(_U32.pack(n), 4)
+
     def string(self, text: str) -> None:
         data = text.encode() + b'\x00'
-        self.put(_U32.pack(len(data)), 4)
+        self.count(len(data))
         self.put(data, 1)
 
     def data(self) -> bytes:
@@ -77,6 +81,12 @@ def _stamp(payload: _Payload, seconds: float) -> None:
     payload.put(_STAMP.pack(*seconds_to_stamp(max(seconds, 0.0))), 4)
 
 
+def _header(payload: _Payload, seconds: float, frame_id: str) -> None:
+    """Write a std_msgs/Header: its stamp, then its frame."""
+    _stamp(payload, seconds)
+    payload.string(frame_id)
+
+
 def odometry_cdr(odom: Odometry, robot: str) -> bytes:
     """
     Return the nav_msgs/Odometry of ``robot``'s pose as the topic table encodes it.
@@ -85,8 +95,7 @@ def odometry_cdr(odom: Odometry, robot: str) -> bytes:
     and velocity, every other value zero.
     """
     payload = _Payload()
-    _stamp(payload, odom.stamp)
-    payload.string(ODOM_FRAME)
+    _header(payload, odom.stamp, ODOM_FRAME)
     payload.string(base_frame(robot))
     qx, qy, qz, qw = quaternion_from_yaw(odom.phi)
     payload.put(_ODOMETRY_TAIL.pack(odom.x, odom.y, 0.0, qx, qy, qz, qw, *_ZEROS,
@@ -97,9 +106,8 @@ def odometry_cdr(odom: Odometry, robot: str) -> bytes:
 def fleet_poses_cdr(poses: FleetPoses) -> bytes:
     """Return the geometry_msgs/PoseArray of every robot's pose (frame ``odom``)."""
     payload = _Payload()
-    _stamp(payload, poses.stamp)
-    payload.string(ODOM_FRAME)
-    payload.put(_U32.pack(len(poses.poses)), 4)
+    _header(payload, poses.stamp, ODOM_FRAME)
+    payload.count(len(poses.poses))
     values: List[float] = []
     for pose in poses.poses:
         values.extend((pose.x, pose.y, 0.0, *quaternion_from_yaw(pose.phi)))
@@ -136,7 +144,7 @@ def diagnostic_cdr(d: Diagnostic) -> bytes:
 
 def _pairs(payload: _Payload, pairs: Iterable[Tuple[str, str]]) -> None:
     pairs = list(pairs)
-    payload.put(_U32.pack(len(pairs)), 4)
+    payload.count(len(pairs))
     for key, value in pairs:
         payload.string(key)
         payload.string(value)
@@ -150,29 +158,27 @@ def marker_array_cdr(markers: MarkerArray) -> bytes:
     with the array's time, action ADD, no lifetime; no per-point colours, texture or mesh.
     """
     payload = _Payload()
-    payload.put(_U32.pack(len(markers.markers)), 4)
+    payload.count(len(markers.markers))
     for marker in markers.markers:
-        _stamp(payload, markers.stamp)
-        payload.string(ODOM_FRAME)
+        _header(payload, markers.stamp, ODOM_FRAME)
         payload.string(marker.ns)
         payload.put(_I32X3.pack(marker.id, MARKER_KINDS[marker.kind], 0), 4)
         payload.put(_POSE_SCALE.pack(marker.x, marker.y, 0.0, *quaternion_from_yaw(marker.yaw),
                                      *marker.scale), 8)
         payload.put(_COLOR_LIFETIME.pack(*marker.color, 0, 0, False), 4)
-        payload.put(_U32.pack(len(marker.points)), 4)
+        payload.count(len(marker.points))
         if marker.points:
             payload.put(struct.pack(f'<{3 * len(marker.points)}d',
                                     *(v for x, y in marker.points for v in (x, y, 0.0))), 8)
-        payload.put(_U32.pack(0), 4)                   # colors
+        payload.count(0)                              # colors
         payload.string('')                            # texture_resource
-        _stamp(payload, 0.0)                          # texture: header, format, data
+        _header(payload, 0.0, '')                     # texture: header, format, data
         payload.string('')
-        payload.string('')
-        payload.put(_U32.pack(0), 4)
-        payload.put(_U32.pack(0), 4)                   # uv_coordinates
+        payload.count(0)
+        payload.count(0)                              # uv_coordinates
         payload.string(marker.text)
         payload.string('')                            # mesh_resource
         payload.string('')                            # mesh_file: filename, data
-        payload.put(_U32.pack(0), 4)
+        payload.count(0)
         payload.put(b'\x00', 1)                       # mesh_use_embedded_materials
     return payload.data()
