@@ -177,17 +177,24 @@ def test_a_neighbour_whose_odometry_one_reader_loses_drives_on_and_is_not_hit(tm
     assert_all_gone(run.pids)
 
 
-def _children_of(launcher_pid):
-    """Pids whose environment names ``launcher_pid`` as their launcher (Linux /proc)."""
+def _children_of(launcher_pid, direct=False):
+    """
+    Pids whose environment names ``launcher_pid`` as their launcher (Linux /proc).
+
+    With ``direct``, only the launcher's own children: a node may run a short-lived
+    process of its own, which inherits the environment.
+    """
     found = []
     for entry in Path('/proc').iterdir():
         if not entry.name.isdigit():
             continue
         try:
             environ = (entry / 'environ').read_bytes().split(b'\0')
-        except OSError:
+            parent = int((entry / 'stat').read_text().rsplit(')', 1)[1].split()[1])
+        except (OSError, IndexError, ValueError):
             continue
-        if f'WPFCBF_PARENT_PID={launcher_pid}'.encode() in environ:
+        if f'WPFCBF_PARENT_PID={launcher_pid}'.encode() in environ and (
+                parent == launcher_pid or not direct):
             found.append(int(entry.name))
     return found
 
@@ -201,10 +208,10 @@ def test_nodes_die_with_a_killed_launcher(tmp_path):
         stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     try:
         deadline = time.monotonic() + 60.0
-        while len(_children_of(launcher_proc.pid)) < 8 and time.monotonic() < deadline:
+        while len(_children_of(launcher_proc.pid, direct=True)) < 8 and (
+                time.monotonic() < deadline):
             time.sleep(0.2)
-        children = _children_of(launcher_proc.pid)
-        assert len(children) == 8
+        assert len(_children_of(launcher_proc.pid, direct=True)) == 8
     finally:
         launcher_proc.kill()
         launcher_proc.wait()

@@ -22,8 +22,10 @@ lines and give every node the same values, types included.
 
 import json
 import math
+import subprocess
 import sys
 import textwrap
+from pathlib import Path
 
 import pytest
 
@@ -34,6 +36,7 @@ from wpfcbf_ros.params.ros_arguments import parameter_table
 
 require_rclpy()
 
+CONFIG = Path(__file__).resolve().parents[1] / 'config'
 NODES = ('/robot_1/controller', '/robot_2/controller', '/supervisor', '/unicycle_sim',
          '/a/b/c/controller', '/controller')
 
@@ -303,3 +306,24 @@ def test_the_files_launch_ros_writes_read_as_rcl_reads_them(tmp_path, namespace,
     assert set(mine) == set(theirs) and len(theirs) >= len(LAUNCH_VALUES)
     for key, value in theirs.items():
         assert _same(mine[key], value), (key, mine[key], value)
+
+
+#: Reads the case study's parameter file with an audit hook that reports any child process.
+_AUDIT_PARSE = '''
+import sys
+spawned = []
+sys.addaudithook(lambda event, args: spawned.append(event)
+                 if event in ('subprocess.Popen', 'os.posix_spawn', 'os.fork') else None)
+from wpfcbf_ros.runs.config import load_fleet_config
+config = load_fleet_config(sys.argv[1])
+assert config.robots, 'no robots read'
+print(spawned)
+'''
+
+
+def test_reading_a_parameter_file_starts_no_process():
+    # A node started by the launcher must not fork while it reads its parameters: the file's
+    # numbers are C's strtoll and strtod, looked up without ctypes.util.find_library (ldconfig).
+    out = subprocess.run([sys.executable, '-c', _AUDIT_PARSE, str(CONFIG / 'case_study.yaml')],
+                         capture_output=True, text=True, timeout=60, check=True)
+    assert out.stdout.strip() == '[]', out.stdout

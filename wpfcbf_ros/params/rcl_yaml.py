@@ -43,7 +43,6 @@ it means to a node:
 """
 
 import ctypes
-import ctypes.util
 import functools
 import math
 import re
@@ -87,10 +86,16 @@ class RclYamlError(ValueError):
 
 
 class _LibC:
-    """C's ``strtoll`` and ``strtod``, which decide rcl's numbers."""
+    """
+    C's ``strtoll`` and ``strtod``, which decide rcl's numbers.
+
+    They are looked up among the symbols the interpreter already has loaded: naming the C
+    library by its file would ask ``ctypes.util.find_library``, which runs ``ldconfig`` in a
+    child process.
+    """
 
     def __init__(self) -> None:
-        libc = ctypes.CDLL(ctypes.util.find_library('c'), use_errno=True)
+        libc = ctypes.CDLL(None, use_errno=True)
         self.strtoll = libc.strtoll
         self.strtoll.restype = ctypes.c_longlong
         self.strtoll.argtypes = (ctypes.c_char_p, ctypes.POINTER(ctypes.c_char_p), ctypes.c_int)
