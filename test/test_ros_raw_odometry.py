@@ -12,7 +12,7 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""The rclpy shell takes odometry raw, reads it from its bytes, and counts bytes it cannot read."""
+"""The rclpy shell takes odometry and statuses raw, reads them from bytes, counts bad bytes."""
 
 from ros_support import added, require_rclpy, spin_until
 
@@ -22,6 +22,9 @@ from nav_msgs.msg import Odometry  # noqa: E402
 from rclpy.parameter import Parameter  # noqa: E402
 from rclpy.serialization import serialize_message  # noqa: E402
 
+from wpfcbf_ros.nodes import topics  # noqa: E402
+from wpfcbf_ros.nodes.messages import ControllerStatus  # noqa: E402
+from wpfcbf_ros.nodes.topics import DIAGNOSTIC_TYPE, route  # noqa: E402
 from wpfcbf_ros.ros.controller_node import ControllerNode  # noqa: E402
 from wpfcbf_ros.ros.supervisor_node import SupervisorNode  # noqa: E402
 
@@ -33,14 +36,17 @@ def _controller(executor):
         Parameter('neighbours', value=['robot_2'])]))
 
 
-def test_odometry_subscriptions_are_raw_and_the_others_are_not(executor):
+def test_odometry_and_status_subscriptions_are_raw_and_the_others_are_not(executor):
     controller = _controller(executor)
     supervisor = added(executor, SupervisorNode(parameter_overrides=[
         Parameter('robots', value=['robot_1', 'robot_2'])]))
     for node in (controller, supervisor):
         raw = {topic: sub.raw for topic, sub in node.endpoints.items()
                if hasattr(sub, 'raw')}
-        assert raw and all(flag == topic.endswith('/odom') for topic, flag in raw.items())
+        assert all(flag == (topic.endswith('/odom') or route(topic).ros_type() == DIAGNOSTIC_TYPE)
+                   for topic, flag in raw.items()), raw
+    assert supervisor.endpoints['/robot_2/fcbf_status'].raw
+    assert not controller.endpoints['/robot_1/controller/parameter_requests'].raw
     assert {'/robot_1/odom', NEIGHBOUR} <= set(controller.endpoints)
 
 
@@ -82,3 +88,24 @@ def test_bytes_that_are_no_odometry_are_dropped_and_counted_in_the_status(execut
     assert rejected == controller.decode_errors[NEIGHBOUR]
     assert spin_until(executor, lambda: statuses and int(dict(
         (kv.key, kv.value) for kv in statuses[-1].values)['rejected_inputs']) >= rejected)
+
+
+def test_the_supervisor_reads_a_status_from_its_bytes_and_drops_bytes_that_are_none(executor):
+    supervisor = added(executor, SupervisorNode(parameter_overrides=[
+        Parameter('robots', value=['robot_1', 'robot_2'])]))
+    helper = added(executor, rclpy.create_node('helper'))
+    topic = '/robot_2/fcbf_status'
+    status = helper.create_publisher(DiagnosticStatus, topic, 10)
+    good = ControllerStatus(1.0, 'robot_2', 'nominal', -0.25, 3.5, 'optimal', 0.0, 1e-4, 0.3,
+                            deadlock='stalled')
+    garbage = [topics.STATUS.encode_cdr(good, 'robot_2')[:30], b'\x00\x07']
+
+    def heard():
+        for data in (*garbage, topics.STATUS.encode_cdr(good, 'robot_2')):
+            status.publish(data)
+        return supervisor.logic.deadlocks.get('robot_2') == 'stalled' and \
+            supervisor.decode_errors[topic] >= 2
+    assert spin_until(executor, heard)
+    assert supervisor.logic.upsilons['robot_2'] == -0.25
+    assert supervisor.logic.rejected[f'undecodable message on {topic}'] == \
+        supervisor.decode_errors[topic]

@@ -133,20 +133,26 @@ def test_a_stamped_command_carries_its_robot_frame_and_its_time():
     assert (msg.twist.linear.x, msg.twist.angular.z) == (0.1, 0.2)
 
 
-def test_only_the_poses_are_read_from_their_serialized_bytes():
-    assert [spec.pattern for spec in topics.TOPICS if spec.decode_cdr] == \
-        ['/{robot}/odom', '/fleet/poses']
+def test_the_poses_and_the_diagnostic_statuses_are_read_from_their_serialized_bytes():
+    assert [spec.pattern for spec in topics.TOPICS if spec.decode_cdr] == [
+        '/{robot}/odom', '/fleet/poses', '/{robot}/fcbf_status', '/{robot}/admission',
+        '/fleet/events', '/fleet/status']
     assert topics.route('/robot_1/odom').cdr_decoder() is topics.ODOM.decode_cdr
     assert topics.route('/robot_1/cmd_vel').cdr_decoder(True) is None
 
 
-@pytest.mark.parametrize('index', [0, 1])
-def test_the_pose_bytes_decode_to_what_the_message_decodes_to(index):
+READ = [(topic, message) for topic, message in MESSAGES
+        if topics.route(topic).spec.decode_cdr is not None]
+READ += [('/robot_1/fcbf_status',
+          ControllerStatus(0.5, 'robot_1', 'nominal', 0.0, 0.0, 'solved', 0.0, 0.0, 0.0, 'ü ✓'))]
+
+
+@pytest.mark.parametrize('topic, message', READ, ids=[t for t, _ in READ])
+def test_the_bytes_read_decode_to_what_the_message_decodes_to(topic, message):
     require_rclpy()
     from rclpy.serialization import serialize_message  # noqa: PLC0415
 
     from wpfcbf_ros.ros.conversions import from_ros, to_ros  # noqa: PLC0415
-    topic, message = MESSAGES[index]
     msg = to_ros(topic, message)
     assert topics.route(topic).cdr_decoder()(serialize_message(msg), 99.0) == \
         from_ros(topic, msg, 99.0)

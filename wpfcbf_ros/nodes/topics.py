@@ -37,8 +37,9 @@ receiver's ``now``. A decode that fails raises ValueError. An entry may also hav
 a raw rclpy subscription delivers them) without building a message object, and
 ``encode_cdr(message, robot)``, which writes those bytes (:mod:`~wpfcbf_ros.nodes.cdr_writer`):
 the rclpy shell subscribes raw to a topic with the first (odometry, which every controller
-takes from every robot, and the fleet's poses) and publishes bytes on one with the second
-(odometry, the fleet's poses, commands, statuses, the clock).
+takes from every robot, the fleet's poses, and the diagnostic statuses: the controllers'
+statuses, which the supervisor takes from every robot) and publishes bytes on one with the
+second (odometry, the fleet's poses, commands, statuses, the clock, the markers).
 """
 
 from dataclasses import dataclass
@@ -51,7 +52,8 @@ from wpfcbf_ros.nodes.messages import (Admission, Clock, ControllerStatus, Fleet
                                        ParameterChange, PoseReset, Velocity)
 from wpfcbf_ros.nodes.cdr_writer import (clock_cdr, diagnostic_cdr, fleet_poses_cdr,
                                          marker_array_cdr, odometry_cdr, twist_cdr)
-from wpfcbf_ros.nodes.odometry_cdr import read_fleet_poses_cdr, read_odometry_cdr
+from wpfcbf_ros.nodes.cdr_reader import (read_diagnostic_pairs_cdr, read_fleet_poses_cdr,
+                                         read_odometry_cdr)
 from wpfcbf_ros.nodes.status_codec import (admission_diagnostic, admission_from_pairs,
                                            Diagnostic, events_diagnostic, events_from_pairs,
                                            fleet_status_diagnostic, fleet_status_from_pairs,
@@ -341,6 +343,13 @@ def _pairs(from_pairs: Callable[[Sequence[Tuple[str, str]], float], Any]
     return decode
 
 
+def _pairs_cdr(from_pairs: Callable[[Sequence[Tuple[str, str]], float], Any]
+               ) -> Callable[[bytes, float], Any]:
+    def decode(data: bytes, now: float) -> Any:
+        return from_pairs(read_diagnostic_pairs_cdr(data), now)
+    return decode
+
+
 def _clock(library: MessageLibrary, clock: Clock, robot: str, stamped: bool) -> Any:
     msg = library.new('rosgraph_msgs/msg/Clock')
     set_stamp(msg.clock, clock.stamp)
@@ -423,11 +432,13 @@ CMD_VEL_NOMINAL = TopicSpec('/{robot}/cmd_vel_nominal', 'geometry_msgs/msg/Twist
 #: A controller's status: controller -> supervisor.
 STATUS = TopicSpec('/{robot}/fcbf_status', DIAGNOSTIC_TYPE, ControllerStatus, PUBLISHED,
                    _diagnostic(status_diagnostic), _pairs(status_from_pairs),
+                   decode_cdr=_pairs_cdr(status_from_pairs),
                    own_name='fcbf_status', encode_cdr=_diagnostic_cdr(status_diagnostic),
                    flow='controller → supervisor')
 #: The supervisor's admission of a robot into G (coordinated entry): supervisor -> controller.
 ADMISSION = TopicSpec('/{robot}/admission', DIAGNOSTIC_TYPE, Admission, PUBLISHED,
                       _diagnostic(admission_diagnostic), _pairs(admission_from_pairs),
+                      decode_cdr=_pairs_cdr(admission_from_pairs),
                       own_name='admission', encode_cdr=_diagnostic_cdr(admission_diagnostic),
                       flow='supervisor → controller (coordinated entry)')
 #: Parameter changes for a robot's controller (a stage switch in process and over DDS; under ROS
@@ -444,11 +455,13 @@ CLOCK = TopicSpec('/clock', 'rosgraph_msgs/msg/Clock', Clock, CLOCK_QOS, _clock,
 #: Collisions, wall violations, command timeouts and pose resets found by the simulator.
 FLEET_EVENTS = TopicSpec('/fleet/events', DIAGNOSTIC_TYPE, FleetEvents, PUBLISHED,
                          _diagnostic(events_diagnostic), _pairs(events_from_pairs),
+                         decode_cdr=_pairs_cdr(events_from_pairs),
                          encode_cdr=_diagnostic_cdr(events_diagnostic),
                          flow='simulator → supervisor')
 #: The supervisor's stages of every robot.
 FLEET_STATUS = TopicSpec('/fleet/status', DIAGNOSTIC_TYPE, FleetStatus, PUBLISHED,
                          _diagnostic(fleet_status_diagnostic), _pairs(fleet_status_from_pairs),
+                         decode_cdr=_pairs_cdr(fleet_status_from_pairs),
                          encode_cdr=_diagnostic_cdr(fleet_status_diagnostic),
                          flow='supervisor')
 #: The supervisor's markers of G and the robots (frame ``odom``), for RViz and Foxglove.

@@ -62,7 +62,7 @@ import yaml
 from wpfcbf_ros.benchmarks.fleet_step import fleet_layout
 from wpfcbf_ros.benchmarks.timing import odometry_to_command
 from wpfcbf_ros.errors import ParameterError
-from wpfcbf_ros.nodes.odometry_cdr import read_stamp_cdr
+from wpfcbf_ros.nodes.cdr_reader import read_stamp_cdr
 from wpfcbf_ros.nodes.topics import CMD_VEL, FLEET_POSES, ODOM
 from wpfcbf_ros.params.views import ControllerParameters
 from wpfcbf_ros.params.yaml_file import load_parameter_file, ParameterFile

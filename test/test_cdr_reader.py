@@ -12,19 +12,22 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""The raw odometry and pose-array decoders against rclpy's serialization and messages."""
+"""The raw odometry, pose-array and diagnostic decoders against rclpy's serialization."""
 
 import dataclasses
 import math
+import struct
 
 from hypothesis import given, settings, strategies as st
 import pytest
 
 from ros_support import require_rclpy
-from wpfcbf_ros.nodes.odometry_cdr import read_fleet_poses_cdr, read_odometry_cdr, read_stamp_cdr
+from wpfcbf_ros.nodes.cdr_reader import (read_diagnostic_pairs_cdr, read_fleet_poses_cdr,
+                                         read_odometry_cdr, read_stamp_cdr)
 from wpfcbf_ros.nodes.wire import read_odometry, read_pose
 
 require_rclpy()
+from diagnostic_msgs.msg import DiagnosticStatus, KeyValue  # noqa: E402
 from geometry_msgs.msg import Pose, PoseArray  # noqa: E402
 from nav_msgs.msg import Odometry  # noqa: E402
 from rclpy.serialization import serialize_message  # noqa: E402
@@ -58,7 +61,8 @@ def test_the_decoder_reads_what_rclpy_serializes(frame, child, sec, nanosec, val
     assert _same(read_odometry_cdr(serialize_message(msg)), read_odometry(msg))
 
 
-@pytest.mark.parametrize('reader', [read_odometry_cdr, read_fleet_poses_cdr, read_stamp_cdr])
+@pytest.mark.parametrize('reader', [read_odometry_cdr, read_fleet_poses_cdr, read_stamp_cdr,
+                                    read_diagnostic_pairs_cdr])
 @given(data=st.binary(max_size=800))
 def test_any_bytes_decode_or_raise_value_error(reader, data):
     try:
@@ -111,3 +115,44 @@ def test_the_stamp_of_either_message_is_read_alone(frame, sec, nanosec):
     for msg in (_message(frame, 'robot_1/base_link', sec, nanosec, (0.1,) * 9),
                 _pose_array(frame, sec, nanosec, [(0.1,) * 7])):
         assert read_stamp_cdr(serialize_message(msg)) == sec + 1e-9 * nanosec
+
+
+#: Any unicode but NUL, which ends a C string: a status's reason is free text.
+texts = st.text(alphabet=st.characters(codec='utf-8', exclude_characters='\x00'), max_size=30)
+
+
+def _status(level, name, message, hardware_id, pairs):
+    msg = DiagnosticStatus(level=bytes((level,)), name=name, message=message,
+                           hardware_id=hardware_id)
+    msg.values = [KeyValue(key=key, value=value) for key, value in pairs]
+    return msg
+
+
+@settings(max_examples=200, deadline=None)
+@given(level=st.integers(0, 3), name=texts, message=texts, hardware_id=texts,
+       pairs=st.lists(st.tuples(texts, texts), max_size=20))
+def test_the_diagnostic_decoder_reads_the_pairs_rclpy_serializes(level, name, message,
+                                                                 hardware_id, pairs):
+    msg = _status(level, name, message, hardware_id, pairs)
+    assert read_diagnostic_pairs_cdr(serialize_message(msg)) == pairs
+
+
+def test_a_truncated_diagnostic_status_is_refused():
+    data = serialize_message(_status(1, 'robot_1', 'optimal', '', [('stage', 'nominal')] * 3))
+    for cut in range(len(data)):
+        with pytest.raises(ValueError):
+            read_diagnostic_pairs_cdr(data[:cut])
+
+
+def test_a_string_that_is_not_utf8_is_refused():
+    data = bytearray(serialize_message(_status(0, 'n', 'm', '', [('key', 'ab')])))
+    data[-3] = 0xff              # the value's first byte
+    with pytest.raises(ValueError):
+        read_diagnostic_pairs_cdr(bytes(data))
+
+
+def test_odometry_that_ends_with_its_frame_id_is_refused():
+    # the child frame id's length would be read past the end
+    data = b'\x00\x01\x00\x00' + struct.pack('<iII', 1, 2, 4) + b'odo\x00'
+    with pytest.raises(ValueError):
+        read_odometry_cdr(data)

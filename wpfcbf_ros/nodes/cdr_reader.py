@@ -13,28 +13,35 @@
 # limitations under the License.
 
 """
-The few fields of a serialized nav_msgs/Odometry that a controller reads, without a message object.
+The fields the nodes read of a serialized message, straight from its bytes (no message object).
 
 A node that subscribes to its neighbours' odometry receives every robot's pose at every step;
-rclpy would build a full ``Odometry`` (two strings, two 36-double covariances) for each. With a
-raw subscription (``raw=True``) the callback gets the message as the middleware delivers it,
-CDR (XCDR1) with its 4-byte encapsulation header, and :func:`read_odometry_cdr` reads the
-stamp, the planar pose and velocity straight out of it.
+rclpy would build a full ``Odometry`` (two strings, two 36-double covariances) for each, and a
+supervisor a ``DiagnosticStatus`` with a ``KeyValue`` object per field for every status of
+every robot. With a raw subscription (``raw=True``) the callback gets the message as the
+middleware delivers it, CDR (XCDR1) with its 4-byte encapsulation header, and these functions
+read what the node uses out of it: :func:`read_odometry_cdr` the stamp, the planar pose and
+velocity of a nav_msgs/Odometry, :func:`read_fleet_poses_cdr` the poses of the
+geometry_msgs/PoseArray of ``/fleet/poses``, :func:`read_diagnostic_pairs_cdr` the key/value
+pairs of a diagnostic_msgs/DiagnosticStatus.
 
 CDR lays the fields out in ``.msg`` order, each aligned to its own size (at most 8) from the end
-of the encapsulation header: ``int32 sec, uint32 nanosec``, the frame id (``uint32`` length with
-its NUL, then the bytes), the child frame id, then doubles: position (3), orientation (4),
-pose covariance (36), linear (3) and angular (3) velocity, twist covariance (36).
-:func:`read_fleet_poses_cdr` reads the geometry_msgs/PoseArray of ``/fleet/poses`` likewise.
+of the encapsulation header. A string is a ``uint32`` length (its bytes and the NUL that ends
+them), then the bytes; a sequence is a ``uint32`` count, then its elements. Odometry:
+``int32 sec, uint32 nanosec``, the frame id, the child frame id, then doubles: position (3),
+orientation (4), pose covariance (36), linear (3) and angular (3) velocity, twist covariance
+(36). DiagnosticStatus: ``byte level``, the name, the message, the hardware id, then the
+sequence of ``KeyValue`` (a key and a value, two strings).
 """
 
 import struct
-from typing import Tuple
+from typing import List, Tuple
 
 from wpfcbf_ros.nodes.messages import FleetPoses, Odometry
 from wpfcbf_ros.nodes.wire import planar_odometry
 
-__all__ = ['read_fleet_poses_cdr', 'read_odometry_cdr', 'read_stamp_cdr']
+__all__ = ['read_diagnostic_pairs_cdr', 'read_fleet_poses_cdr', 'read_odometry_cdr',
+           'read_stamp_cdr']
 
 _HEADER = 4                              # the encapsulation header before the payload
 #: Byte order of the encapsulations of a final type in XCDR1: CDR_LE and CDR_BE.
@@ -48,6 +55,8 @@ _STRUCTS = {order: (struct.Struct(f'{order}iI'), struct.Struct(f'{order}I'),
 
 def _string_end(data: bytes, offset: int, length_struct: struct.Struct) -> int:
     """Return the offset after the CDR string that starts at the aligned ``offset``."""
+    if offset + 4 > len(data):
+        raise ValueError(f'a message of {len(data)} bytes ends before its string at {offset}')
     (length,) = length_struct.unpack_from(data, offset)
     end = offset + 4 + length
     if length == 0 or end > len(data):
@@ -141,3 +150,44 @@ def read_fleet_poses_cdr(data: bytes) -> FleetPoses:
         x, y, _, qx, qy, qz, qw = values[i:i + 7]
         poses.append(planar_odometry(stamp, x, y, qx, qy, qz, qw))
     return FleetPoses(stamp, tuple(poses))
+
+
+def read_diagnostic_pairs_cdr(data: bytes) -> List[Tuple[str, str]]:
+    """
+    Return the key/value pairs of a serialized diagnostic_msgs/DiagnosticStatus (CDR).
+
+    The level, the name, the message and the hardware id are skipped: the nodes read a status
+    from its pairs.
+
+    Raises
+    ------
+    ValueError
+        The bytes are not a whole CDR diagnostic_msgs/DiagnosticStatus, or a string is not
+        UTF-8.
+
+    """
+    order = _ORDER.get(bytes(data[:2]))
+    if order is None:
+        raise ValueError(f'not CDR: encapsulation {bytes(data[:2])!r}')
+    length_struct = _STRUCTS[order][1]
+    offset = _HEADER + 1                 # past the level
+    for _ in range(3):                   # name, message, hardware id
+        offset = _string_end(data, _align(offset, 4), length_struct)
+    count_at = _align(offset, 4)
+    if count_at + 4 > len(data):
+        raise ValueError(f'{len(data)} bytes is too short for diagnostic_msgs/DiagnosticStatus')
+    (count,) = length_struct.unpack_from(data, count_at)
+    # The strings inline (a status has some thirty): the header's 4 bytes keep a 4-aligned
+    # offset from the payload's start 4-aligned from the data's.
+    unpack, size, end, texts = length_struct.unpack_from, len(data), count_at + 4, []
+    for _ in range(2 * count):
+        start = (end + 3) & ~3
+        if start + 4 > size:
+            raise ValueError(f'{size} bytes is too short for {count} key/value pairs')
+        (length,) = unpack(data, start)
+        end = start + 4 + length
+        if length == 0 or end > size:
+            raise ValueError(f'a string of {length} bytes at offset {start} does not fit a '
+                             f'message of {size} bytes')
+        texts.append(str(data[start + 4:end - 1], 'utf-8'))
+    return list(zip(texts[::2], texts[1::2], strict=True))
