@@ -16,6 +16,7 @@
 
 from dataclasses import replace
 
+from hypothesis import given, settings, strategies as st
 import pytest
 
 from wpfcbf_ros.errors import ParameterError
@@ -140,3 +141,31 @@ def test_a_fleet_controllers_members_take_the_poses_as_their_own_controllers_wou
     assert {reason for ctl in alone.values() for reason in ctl.rejected} == {
         'duplicate odometry from a', 'odometry out of order from b',
         'non-finite odometry from r', 'odometry stamped in the future from a'}
+
+
+_stamps = st.sampled_from([0.0, 0.1, 0.2, 0.3, 1.0, float('nan')])
+
+
+@settings(max_examples=200, deadline=None)
+@given(steps=st.lists(st.tuples(_stamps, st.sampled_from([0.05, 0.1, 0.2, 0.3]),
+                                st.booleans(), st.lists(_stamps, min_size=3, max_size=3)),
+                      min_size=1, max_size=8))
+def test_the_poses_are_taken_as_each_robots_odometry_would_be(steps):
+    # a message whose poses share one stamp is taken at once; any other pose by pose
+    fleet, alone = ControllerLogic(FLEET), ControllerLogic(TIMER)
+    heard = []                              # the neighbours, in the order first taken
+    for stamp, now, uniform, own_stamps in steps:
+        stamps = [stamp] * 3 if uniform else own_stamps
+        odometry = {n: Odometry(s, *POSES[n]) for n, s in zip(ORDER, stamps, strict=True)}
+        fleet.subscriptions()[FLEET_POSES_TOPIC](
+            FleetPoses(stamps[0], tuple(odometry[n] for n in ORDER)), now)
+        for name in ('a', 'b', 'r'):        # the neighbours, then the own
+            alone.subscriptions()[odom_topic(name)](odometry[name], now)
+        assert fleet.rejected == alone.rejected
+        assert all(fleet.pose_of(n) == alone.pose_of(n) for n in ORDER)
+        heard += [n for n in ('a', 'b') if n not in heard and alone.pose_of(n) is not None]
+        if alone.pose_of('r') is not None:
+            step = fleet.begin_step(now)
+            assert step == alone.begin_step(now)
+            assert step.names == tuple(heard)
+            assert step.neighbours == tuple(alone.pose_of(n) for n in heard)

@@ -43,7 +43,8 @@ from wpfcbf_ros.params.schema import CONTROLLER
 from wpfcbf_ros.params.validate import validate_parameters
 from wpfcbf_ros.params.views import ControllerParameters
 
-__all__ = ['DISABLED', 'STALE_PERIODS', 'TRIGGER_SLACK', 'ControllerLogic', 'Pose', 'StepInputs']
+__all__ = ['DISABLED', 'STALE_PERIODS', 'TRIGGER_SLACK', 'ControllerLogic', 'FleetPoseIntake',
+           'Pose', 'StepInputs']
 
 #: The stop reason of a disabled controller (``~/enable`` false).
 DISABLED = 'disabled (~/enable)'
@@ -60,6 +61,30 @@ STALE_PERIODS = 2.0
 
 #: A pose (x, y, phi) of a robot centre (m, rad).
 Pose = Tuple[float, float, float]
+
+
+@dataclass(frozen=True)
+class FleetPoseIntake:
+    """
+    The poses of one ``/fleet/poses`` message, checked once for every controller that takes it.
+
+    ``checked[i]``: :func:`~wpfcbf_ros.nodes.logic.odometry_problem` finds nothing in
+    ``poses[i]``; ``planar[i]`` is its ``(x, y, phi)``. ``stamp`` is the stamp every pose has
+    when each is checked (the poses of a message are of its instant), else None.
+    """
+
+    poses: Sequence[Odometry]
+    checked: Sequence[bool]
+    planar: Sequence[Pose]
+    stamp: Optional[float]
+
+    @classmethod
+    def of(cls, poses: Sequence[Odometry]) -> 'FleetPoseIntake':
+        """Return the intake of ``poses``, each checked."""
+        checked = [odometry_problem(pose) is None for pose in poses]
+        stamps = {pose.stamp for pose in poses}
+        stamp = stamps.pop() if len(stamps) == 1 and all(checked) else None
+        return cls(poses, checked, [(pose.x, pose.y, pose.phi) for pose in poses], stamp)
 
 
 @dataclass(frozen=True)
@@ -131,6 +156,8 @@ class ControllerLogic(NodeLogic):
         #: Each neighbour and its index in ``/fleet/poses`` (``pose_source: fleet_poses``), then
         #: this robot's index there.
         self._fleet_index = [(n, order.index(n)) for n in view.neighbours if n in order]
+        self._fleet_names = tuple(n for n, _ in self._fleet_index)
+        self._fleet_positions = tuple(i for _, i in self._fleet_index)
         self._own_index = order.index(name) if name in order else -1
         self._cmd_vel_topic = cmd_vel_topic(name)
         self._status_topic = status_topic(name)
@@ -140,6 +167,10 @@ class ControllerLogic(NodeLogic):
         self.last_parameter_result = SetResult(True)
         #: The stamp of the last odometry accepted from each robot.
         self._stamps: Dict[str, float] = {}
+        #: The newest of the neighbours' stamps in :attr:`_stamps`.
+        self._newest_neighbour = -math.inf
+        #: The neighbours heard from, in the order first heard, and len(_poses) then.
+        self._names: Tuple[Tuple[str, ...], int] = ((), 0)
         #: Neighbours whose pose was a control period older than the own pose, last step.
         self.stale: Tuple[str, ...] = ()
         #: The supervisor's last word (``deadlock.admission: supervisor``); None before any.
@@ -238,35 +269,45 @@ class ControllerLogic(NodeLogic):
 
         The own pose then does what the own odometry does (:meth:`odom_callback`).
         """
-        if not self.accept_fleet_poses(msg) or not self.take_fleet_poses(msg.poses, now) or \
+        if not self.accept_fleet_poses(msg) or \
+                not self.take_fleet_poses(FleetPoseIntake.of(msg.poses), now) or \
                 not self.triggered(now):
             return []
         return self._compute(now)
 
-    def take_fleet_poses(self, poses: Sequence[Odometry], now: float,
-                         checked: Optional[Sequence[bool]] = None) -> bool:
+    def take_fleet_poses(self, intake: FleetPoseIntake, now: float) -> bool:
         """
         Take the neighbours' poses of ``/fleet/poses``, then the own; return whether it took that.
 
-        Each pose is taken as :meth:`take_odometry` takes its robot's odometry; ``checked[i]``:
-        the caller found no :func:`odometry_problem` in ``poses[i]``. A pose that passes those
-        checks is stored here without a call per pose (the fleet controller's members take N
-        poses each per step); any other goes through :meth:`take_odometry`, which counts why.
+        Each pose is taken as :meth:`take_odometry` takes its robot's odometry. When the poses
+        share one stamp (:attr:`FleetPoseIntake.stamp`), newer than every neighbour's taken so
+        far and at most ``odom_timeout`` ahead of ``now``, each neighbour's passes those checks,
+        and all are stored in one go (a fleet controller's members take N poses each a step);
+        otherwise pose by pose: one that passes is stored, any other goes through
+        :meth:`take_odometry`, which counts why.
         """
-        if checked is None:
-            checked = [False] * len(poses)
         stamps, kept = self._stamps, self._poses
         timeout = self.view.odom_timeout
-        for other, i in self._fleet_index:
-            msg = poses[i]
-            if checked[i] and \
-                    _stamp_problem(msg.stamp, stamps.get(other, -math.inf), now, timeout) is None:
-                stamps[other] = msg.stamp
-                kept[other] = (msg.x, msg.y, msg.phi)
-            else:
-                self.take_odometry(other, msg, now, checked[i])
+        stamp = intake.stamp
+        if stamp is not None and self._newest_neighbour < stamp <= now + timeout:
+            names = self._fleet_names
+            stamps.update(dict.fromkeys(names, stamp))
+            kept.update(zip(names, map(intake.planar.__getitem__, self._fleet_positions),
+                            strict=True))
+            if names:
+                self._newest_neighbour = stamp
+        else:
+            for other, i in self._fleet_index:
+                msg = intake.poses[i]
+                if intake.checked[i] and _stamp_problem(
+                        msg.stamp, stamps.get(other, -math.inf), now, timeout) is None:
+                    stamps[other] = msg.stamp
+                    kept[other] = intake.planar[i]
+                    self._newest_neighbour = max(self._newest_neighbour, msg.stamp)
+                else:
+                    self.take_odometry(other, msg, now, intake.checked[i])
         own = self._own_index
-        return self.take_odometry(self.robot, poses[own], now, checked[own])
+        return self.take_odometry(self.robot, intake.poses[own], now, intake.checked[own])
 
     def accept_fleet_poses(self, msg: FleetPoses) -> bool:
         """Return whether ``msg`` has a pose for each robot of ``fleet_order``; count it if not."""
@@ -413,6 +454,8 @@ class ControllerLogic(NodeLogic):
                                     self.view.odom_timeout)
             if reason is None:
                 self._stamps[source] = msg.stamp
+                if source != self.robot:
+                    self._newest_neighbour = max(self._newest_neighbour, msg.stamp)
                 return True
         self.reject(f'{reason} from {source}')
         return False
@@ -483,17 +526,21 @@ class ControllerLogic(NodeLogic):
         passes it to :meth:`publish_result`.
         """
         self._computed = now
-        pose = self._poses[self.robot]
-        names = tuple(name for name in self._poses if name != self.robot)
-        growth, lost = self.neighbour_reach(list(names))
+        poses = self._poses
+        pose = poses[self.robot]
+        names, counted = self._names
+        if counted != len(poses):           # a robot heard from for the first time
+            names = tuple(name for name in poses if name != self.robot)
+            self._names = names, len(poses)
+        growth, lost = self.neighbour_reach(names)
         if lost and self.view.neighbour_timeout_action == 'stop':
             return StepInputs(pose, names, (), (), None,
                               f'neighbour odometry older than neighbour_timeout: '
                               f'{" ".join(lost)}')
-        return StepInputs(pose, names, tuple(self._poses[n] for n in names), tuple(growth),
+        return StepInputs(pose, names, tuple(map(poses.__getitem__, names)), tuple(growth),
                           self.hold_target(pose))
 
-    def neighbour_reach(self, names: List[str]) -> Tuple[List[float], List[str]]:
+    def neighbour_reach(self, names: Sequence[str]) -> Tuple[List[float], List[str]]:
         """
         Return how far each neighbour may have moved since its pose, and the lost ones.
 
@@ -508,11 +555,10 @@ class ControllerLogic(NodeLogic):
         """
         stamps = self._stamps
         own = stamps[self.robot]
-        ages = [own - stamps[n] for n in names]
-        if not ages or max(ages) <= 0.0:        # every pose of one instant: nothing to grow
-            self.stale = ()
-            return [0.0] * len(ages), []
-        ages = [max(0.0, age) for age in ages]
+        if not names or min(map(stamps.__getitem__, names)) >= own:
+            self.stale = ()                     # none older than the own pose: nothing to grow
+            return [0.0] * len(names), []
+        ages = [max(0.0, own - stamps[n]) for n in names]
         v = self.view
         actuator = v.actuator
         speed = virtual_point_speed(actuator.model, actuator.max_linear_speed,

@@ -59,7 +59,8 @@ from wpfcbf_ros.control.controller import ControlResult
 from wpfcbf_ros.control.rows import FAMILIES
 from wpfcbf_ros.errors import ParameterError
 from wpfcbf_ros.fleet.batch import FleetController, FleetResult
-from wpfcbf_ros.nodes.controller import ControllerLogic, Pose, StepInputs, TRIGGER_SLACK
+from wpfcbf_ros.nodes.controller import (ControllerLogic, FleetPoseIntake, Pose, StepInputs,
+                                         TRIGGER_SLACK)
 from wpfcbf_ros.nodes.diagnostics import DiagnosticRecord
 from wpfcbf_ros.nodes.logic import Handler, NodeLogic, odometry_problem, Publication, Service
 from wpfcbf_ros.nodes.messages import FleetPoses, Odometry, ParameterChange
@@ -222,13 +223,13 @@ class FleetControllerLogic(NodeLogic):
         if not takers or not all([m.accept_fleet_poses(msg) for m, _ in takers]):
             return []
         poses = msg.poses
-        checked = [odometry_problem(pose) is None for pose in poses]
+        intake = FleetPoseIntake.of(poses)
         heard = self._heard
         for source, pose in zip(takers[0][0].view.fleet_order, poses, strict=True):
             if math.isfinite(pose.stamp):
                 heard[source] = pose.stamp
         for member, own in takers:
-            if member.take_fleet_poses(poses, now, checked) and member.triggered(now):
+            if member.take_fleet_poses(intake, now) and member.triggered(now):
                 self._pending.setdefault(member.robot, now)
                 self._newest = max(self._newest, poses[own].stamp)
         return self._step_if_complete(now)
@@ -355,8 +356,7 @@ class FleetControllerLogic(NodeLogic):
         if not self._exact[robot] or len(step.names) != len(poses) - 1 or any(step.growth) \
                 or member.held_back(now):
             return False
-        return all(poses.get(name) == pose
-                   for name, pose in zip(step.names, step.neighbours, strict=True))
+        return tuple(map(poses.get, step.names)) == step.neighbours
 
     def _batch(self, key: _Key, robots: List[str], poses: Dict[str, Pose]
                ) -> Dict[str, ControlResult]:
