@@ -241,6 +241,8 @@ class FleetController:
         if len(self._relaxed) != n:
             self._relaxed = np.zeros(n, dtype=bool)
         likely = ~possible | self._relaxed[ids]
+        # a neighbour within the activation reach: its safety row may leave no room for the FCBF
+        crowded = likely | close[ids]
         self._relaxed[:] = False
 
         def ladder(todo: np.ndarray, extra: Sequence[Problem] = ()) -> List[Answer]:
@@ -248,14 +250,21 @@ class FleetController:
             Solve robots ``todo`` (a mask) down the ladder; return the answers to ``extra``.
 
             The all-hard rung, and ``extra``, in one call, with the FCBF-relaxed rung of the
-            robots likely to need it (the all-hard rung infeasible for sure, or last step) when
-            they fit in one call (:func:`~wpfcbf_ros.control.exact2d.joins`); then the
-            relaxed rung of any other robot that needs it, and robot by robot what is left.
+            robots that may need it when they fit in that call
+            (:func:`~wpfcbf_ros.control.exact2d.joins`): those likely to (the all-hard rung
+            infeasible for sure, or last step) and those with a neighbour within the activation
+            reach, else the likely ones alone. Then the relaxed rung of any other robot that
+            needs it, and robot by robot what is left. A robot's answers are the same whichever
+            call solves its rungs; guessing more makes the call a little dearer and a second
+            call (about as dear as the first) rarer.
             """
             maybe = np.flatnonzero(todo & possible)
-            guess = np.flatnonzero(todo & likely)
-            if not joins(maybe.size + guess.size + sum(h.shape[1] for _, _, h in extra)):
-                guess = guess[:0]
+            joined = maybe.size + sum(h.shape[1] for _, _, h in extra)
+            guess = np.flatnonzero(todo & crowded)
+            if not joins(joined + guess.size):
+                guess = np.flatnonzero(todo & likely)
+                if not joins(joined + guess.size):
+                    guess = guess[:0]
             relaxed = _RelaxedRung(lie, b, hard, guess)
             answers = min_norm_2d_joint([(rows.g0[:, maybe], rows.g1[:, maybe],
                                           rows.h[:, maybe]), *relaxed.rows(), *extra])
