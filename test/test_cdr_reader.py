@@ -23,12 +23,12 @@ import pytest
 
 from ros_support import require_rclpy
 from wpfcbf_ros.nodes.cdr_reader import (read_diagnostic_pairs_cdr, read_fleet_poses_cdr,
-                                         read_odometry_cdr, read_stamp_cdr)
+                                         read_odometry_cdr, read_stamp_cdr, read_twist_cdr)
 from wpfcbf_ros.nodes.wire import read_odometry, read_pose
 
 require_rclpy()
 from diagnostic_msgs.msg import DiagnosticStatus, KeyValue  # noqa: E402
-from geometry_msgs.msg import Pose, PoseArray  # noqa: E402
+from geometry_msgs.msg import Pose, PoseArray, Twist  # noqa: E402
 from nav_msgs.msg import Odometry  # noqa: E402
 from rclpy.serialization import serialize_message  # noqa: E402
 
@@ -62,7 +62,7 @@ def test_the_decoder_reads_what_rclpy_serializes(frame, child, sec, nanosec, val
 
 
 @pytest.mark.parametrize('reader', [read_odometry_cdr, read_fleet_poses_cdr, read_stamp_cdr,
-                                    read_diagnostic_pairs_cdr])
+                                    read_diagnostic_pairs_cdr, read_twist_cdr])
 @given(data=st.binary(max_size=800))
 def test_any_bytes_decode_or_raise_value_error(reader, data):
     try:
@@ -156,3 +156,21 @@ def test_odometry_that_ends_with_its_frame_id_is_refused():
     data = b'\x00\x01\x00\x00' + struct.pack('<iII', 1, 2, 4) + b'odo\x00'
     with pytest.raises(ValueError):
         read_odometry_cdr(data)
+
+
+@settings(max_examples=200, deadline=None)
+@given(values=st.tuples(*[floats] * 6))
+def test_the_twist_decoder_reads_what_rclpy_serializes(values):
+    msg = Twist()
+    (msg.linear.x, msg.linear.y, msg.linear.z,
+     msg.angular.x, msg.angular.y, msg.angular.z) = values
+    got = read_twist_cdr(serialize_message(msg))
+    assert all(a == b or (math.isnan(a) and math.isnan(b))
+               for a, b in zip(got, (values[0], values[5]), strict=True))
+
+
+def test_a_truncated_twist_is_refused():
+    data = serialize_message(Twist())
+    for cut in range(len(data)):
+        with pytest.raises(ValueError):
+            read_twist_cdr(data[:cut])

@@ -12,7 +12,7 @@
 # See the License for the specific language governing permissions and
 # limitations under the License.
 
-"""The rclpy shell takes odometry and statuses raw, reads them from bytes, counts bad bytes."""
+"""The rclpy shell takes poses, commands and statuses raw, reads their bytes, counts bad ones."""
 
 from ros_support import added, require_rclpy, spin_until
 
@@ -27,6 +27,7 @@ from wpfcbf_ros.nodes.messages import ControllerStatus  # noqa: E402
 from wpfcbf_ros.nodes.topics import DIAGNOSTIC_TYPE, route  # noqa: E402
 from wpfcbf_ros.ros.controller_node import ControllerNode  # noqa: E402
 from wpfcbf_ros.ros.supervisor_node import SupervisorNode  # noqa: E402
+from wpfcbf_ros.ros.unicycle_sim_node import UnicycleSimNode  # noqa: E402
 
 NEIGHBOUR = '/robot_2/odom'
 
@@ -36,16 +37,21 @@ def _controller(executor):
         Parameter('neighbours', value=['robot_2'])]))
 
 
-def test_odometry_and_status_subscriptions_are_raw_and_the_others_are_not(executor):
+def test_pose_command_and_status_subscriptions_are_raw_and_the_others_are_not(executor):
     controller = _controller(executor)
     supervisor = added(executor, SupervisorNode(parameter_overrides=[
         Parameter('robots', value=['robot_1', 'robot_2'])]))
-    for node in (controller, supervisor):
+    simulator = added(executor, UnicycleSimNode(parameter_overrides=[
+        Parameter('robots', value=['robot_1']),
+        Parameter('initial_poses', value=[0.5, 0.3, 0.0])]))
+    for node in (controller, supervisor, simulator):
         raw = {topic: sub.raw for topic, sub in node.endpoints.items()
                if hasattr(sub, 'raw')}
-        assert all(flag == (topic.endswith('/odom') or route(topic).ros_type() == DIAGNOSTIC_TYPE)
+        assert all(flag == (topic.endswith(('/odom', '/cmd_vel'))
+                            or route(topic).ros_type() == DIAGNOSTIC_TYPE)
                    for topic, flag in raw.items()), raw
     assert supervisor.endpoints['/robot_2/fcbf_status'].raw
+    assert simulator.endpoints['/robot_1/cmd_vel'].raw
     assert not controller.endpoints['/robot_1/controller/parameter_requests'].raw
     assert {'/robot_1/odom', NEIGHBOUR} <= set(controller.endpoints)
 

@@ -133,10 +133,10 @@ def test_a_stamped_command_carries_its_robot_frame_and_its_time():
     assert (msg.twist.linear.x, msg.twist.angular.z) == (0.1, 0.2)
 
 
-def test_the_poses_and_the_diagnostic_statuses_are_read_from_their_serialized_bytes():
+def test_poses_commands_and_diagnostic_statuses_are_read_from_their_serialized_bytes():
     assert [spec.pattern for spec in topics.TOPICS if spec.decode_cdr] == [
-        '/{robot}/odom', '/fleet/poses', '/{robot}/fcbf_status', '/{robot}/admission',
-        '/fleet/events', '/fleet/status']
+        '/{robot}/odom', '/fleet/poses', '/{robot}/cmd_vel', '/{robot}/cmd_vel_nominal',
+        '/{robot}/fcbf_status', '/{robot}/admission', '/fleet/events', '/fleet/status']
     assert topics.route('/robot_1/odom').cdr_decoder() is topics.ODOM.decode_cdr
     assert topics.route('/robot_1/cmd_vel').cdr_decoder(True) is None
 

@@ -22,16 +22,18 @@ every robot. With a raw subscription (``raw=True``) the callback gets the messag
 middleware delivers it, CDR (XCDR1) with its 4-byte encapsulation header, and these functions
 read what the node uses out of it: :func:`read_odometry_cdr` the stamp, the planar pose and
 velocity of a nav_msgs/Odometry, :func:`read_fleet_poses_cdr` the poses of the
-geometry_msgs/PoseArray of ``/fleet/poses``, :func:`read_diagnostic_pairs_cdr` the key/value
-pairs of a diagnostic_msgs/DiagnosticStatus.
+geometry_msgs/PoseArray of ``/fleet/poses``, :func:`read_twist_cdr` the command of a
+geometry_msgs/Twist, :func:`read_diagnostic_pairs_cdr` the key/value pairs of a
+diagnostic_msgs/DiagnosticStatus.
 
 CDR lays the fields out in ``.msg`` order, each aligned to its own size (at most 8) from the end
 of the encapsulation header. A string is a ``uint32`` length (its bytes and the NUL that ends
 them), then the bytes; a sequence is a ``uint32`` count, then its elements. Odometry:
 ``int32 sec, uint32 nanosec``, the frame id, the child frame id, then doubles: position (3),
 orientation (4), pose covariance (36), linear (3) and angular (3) velocity, twist covariance
-(36). DiagnosticStatus: ``byte level``, the name, the message, the hardware id, then the
-sequence of ``KeyValue`` (a key and a value, two strings).
+(36). Twist: linear (3) and angular (3) velocity, doubles. DiagnosticStatus: ``byte level``,
+the name, the message, the hardware id, then the sequence of ``KeyValue`` (a key and a value,
+two strings).
 """
 
 import struct
@@ -41,7 +43,7 @@ from wpfcbf_ros.nodes.messages import FleetPoses, Odometry
 from wpfcbf_ros.nodes.wire import planar_odometry
 
 __all__ = ['read_diagnostic_pairs_cdr', 'read_fleet_poses_cdr', 'read_odometry_cdr',
-           'read_stamp_cdr']
+           'read_stamp_cdr', 'read_twist_cdr']
 
 _HEADER = 4                              # the encapsulation header before the payload
 #: Byte order of the encapsulations of a final type in XCDR1: CDR_LE and CDR_BE.
@@ -51,6 +53,7 @@ _SIZE_AFTER_POSE = (3 + 4 + 36 + 3 + 3 + 36) * 8
 _STRUCTS = {order: (struct.Struct(f'{order}iI'), struct.Struct(f'{order}I'),
                     struct.Struct(f'{order}7d'), struct.Struct(f'{order}d'))
             for order in '<>'}
+_TWIST = {order: struct.Struct(f'{order}6d') for order in '<>'}
 
 
 def _string_end(data: bytes, offset: int, length_struct: struct.Struct) -> int:
@@ -150,6 +153,29 @@ def read_fleet_poses_cdr(data: bytes) -> FleetPoses:
         x, y, _, qx, qy, qz, qw = values[i:i + 7]
         poses.append(planar_odometry(stamp, x, y, qx, qy, qz, qw))
     return FleetPoses(stamp, tuple(poses))
+
+
+def read_twist_cdr(data: bytes) -> Tuple[float, float]:
+    """
+    Return the linear x and angular z velocity of a serialized geometry_msgs/Twist (CDR).
+
+    As :func:`wpfcbf_ros.nodes.wire.read_velocity` reads a message object; non-finite values
+    are passed on as they are, for the receiver to judge.
+
+    Raises
+    ------
+    ValueError
+        The bytes are not a whole CDR geometry_msgs/Twist.
+
+    """
+    order = _ORDER.get(bytes(data[:2]))
+    if order is None:
+        raise ValueError(f'not CDR: encapsulation {bytes(data[:2])!r}')
+    twist = _TWIST[order]
+    if len(data) < _HEADER + twist.size:
+        raise ValueError(f'{len(data)} bytes is too short for geometry_msgs/Twist')
+    linear_x, _, _, _, _, angular_z = twist.unpack_from(data, _HEADER)
+    return linear_x, angular_z
 
 
 def read_diagnostic_pairs_cdr(data: bytes) -> List[Tuple[str, str]]:

@@ -37,9 +37,10 @@ receiver's ``now``. A decode that fails raises ValueError. An entry may also hav
 a raw rclpy subscription delivers them) without building a message object, and
 ``encode_cdr(message, robot)``, which writes those bytes (:mod:`~wpfcbf_ros.nodes.cdr_writer`):
 the rclpy shell subscribes raw to a topic with the first (odometry, which every controller
-takes from every robot, the fleet's poses, and the diagnostic statuses: the controllers'
-statuses, which the supervisor takes from every robot) and publishes bytes on one with the
-second (odometry, the fleet's poses, commands, statuses, the clock, the markers).
+takes from every robot, the fleet's poses, the commands, which the simulator takes from every
+robot, and the diagnostic statuses: the controllers' statuses, which the supervisor takes from
+every robot) and publishes bytes on one with the second (odometry, the fleet's poses,
+commands, statuses, the clock, the markers).
 """
 
 from dataclasses import dataclass
@@ -53,7 +54,7 @@ from wpfcbf_ros.nodes.messages import (Admission, Clock, ControllerStatus, Fleet
 from wpfcbf_ros.nodes.cdr_writer import (clock_cdr, diagnostic_cdr, fleet_poses_cdr,
                                          marker_array_cdr, odometry_cdr, twist_cdr)
 from wpfcbf_ros.nodes.cdr_reader import (read_diagnostic_pairs_cdr, read_fleet_poses_cdr,
-                                         read_odometry_cdr)
+                                         read_odometry_cdr, read_twist_cdr)
 from wpfcbf_ros.nodes.status_codec import (admission_diagnostic, admission_from_pairs,
                                            Diagnostic, events_diagnostic, events_from_pairs,
                                            fleet_status_diagnostic, fleet_status_from_pairs,
@@ -259,6 +260,10 @@ def _twist_cdr(cmd: Velocity, robot: str) -> bytes:
     return twist_cdr(cmd)
 
 
+def _read_twist_cdr(data: bytes, now: float) -> Velocity:
+    return Velocity(now, *read_twist_cdr(data))
+
+
 def _clock_cdr(clock: Clock, robot: str) -> bytes:
     return clock_cdr(clock.stamp)
 
@@ -421,13 +426,15 @@ FLEET_POSES = TopicSpec('/fleet/poses', 'geometry_msgs/msg/PoseArray', FleetPose
 #: A robot's velocity command: its controller -> the simulator or the robot.
 CMD_VEL = TopicSpec('/{robot}/cmd_vel', 'geometry_msgs/msg/Twist', Velocity, PUBLISHED, _twist,
                     read_velocity, own_name='cmd_vel',
-                    stamped_type='geometry_msgs/msg/TwistStamped', encode_cdr=_twist_cdr,
+                    stamped_type='geometry_msgs/msg/TwistStamped', decode_cdr=_read_twist_cdr,
+                    encode_cdr=_twist_cdr,
                     flow='controller → simulator or robot')
 #: A robot's nominal command (``mode: filter``): the user's planner or teleop -> its controller,
 #: which publishes on cmd_vel the nearest command its certificates allow. Typed as cmd_vel.
 CMD_VEL_NOMINAL = TopicSpec('/{robot}/cmd_vel_nominal', 'geometry_msgs/msg/Twist', Velocity,
                             PUBLISHED, _twist, read_velocity, own_name='cmd_vel_nominal',
                             stamped_type='geometry_msgs/msg/TwistStamped',
+                            decode_cdr=_read_twist_cdr,
                             flow='your planner or teleop → controller (mode: filter)')
 #: A controller's status: controller -> supervisor.
 STATUS = TopicSpec('/{robot}/fcbf_status', DIAGNOSTIC_TYPE, ControllerStatus, PUBLISHED,
