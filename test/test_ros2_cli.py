@@ -81,6 +81,19 @@ class Shell:
             self.kill()
             raise
 
+    def stop_observer(self, timeout: float = 30.0) -> None:
+        """
+        Press Ctrl-C on an observer (``ros2 topic echo``); kill it if it has not ended in time.
+
+        How ros2cli ends on Ctrl-C is its own: now and then it does not within 30 s on this
+        machine, after the nodes it watched have all ended. The nodes are what the tests check.
+        """
+        self.ctrl_c()
+        try:
+            self.proc.wait(timeout)
+        except subprocess.TimeoutExpired:
+            self.kill()
+
     def kill(self) -> None:
         """SIGKILL whatever is left of the command's process group."""
         if self.proc.poll() is None:
@@ -131,8 +144,7 @@ def test_ros2_launch_converges_and_ctrl_c_ends_every_node_with_0(shells, presses
     launch.ctrl_c(presses)
     assert launch.wait(90) == 0, launch.output[-4000:]
     _clean_exits(launch, FLEET)
-    echo.ctrl_c()
-    echo.wait(30)
+    echo.stop_observer()
 
 
 @pytest.mark.parametrize('name, nodes', [('launch_three_robots.sh', 5),
@@ -252,8 +264,7 @@ def test_a_documented_qos_override_and_diagnostics_through_ros2(shells):
     echo = shells('topic_echo_diagnostics.sh')
     assert wait_for(lambda: "name: '/robot_1/controller: control'" in echo.output and
                     'no odometry of its own yet' in echo.output, 60), echo.output
-    echo.ctrl_c()
-    echo.wait(30)
+    echo.stop_observer()
     controller.ctrl_c()
     assert controller.wait(30) == 0, controller.output
     assert 'Traceback' not in controller.output
