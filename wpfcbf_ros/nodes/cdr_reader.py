@@ -68,6 +68,14 @@ def _string_end(data: bytes, offset: int, length_struct: struct.Struct) -> int:
     return end
 
 
+def _byte_order(data: bytes) -> str:
+    """Return the struct byte order of a serialized message, from its encapsulation."""
+    order = _ORDER.get(bytes(data[:2]))
+    if order is None:
+        raise ValueError(f'not CDR: encapsulation {bytes(data[:2])!r}')
+    return order
+
+
 def _align(offset: int, size: int) -> int:
     """Return ``offset`` (from the start of the message) aligned to ``size`` in the payload."""
     return _HEADER + (offset - _HEADER + size - 1) // size * size
@@ -75,9 +83,7 @@ def _align(offset: int, size: int) -> int:
 
 def _read_header(data: bytes, type_name: str) -> Tuple[str, float, int]:
     """Return the byte order, the stamp (s) and the offset past the frame id of a message."""
-    order = _ORDER.get(bytes(data[:2]))
-    if order is None:
-        raise ValueError(f'not CDR: encapsulation {bytes(data[:2])!r}')
+    order = _byte_order(data)
     if len(data) < _HEADER + 16:
         raise ValueError(f'{len(data)} bytes is too short for {type_name}')
     stamp_struct, length_struct = _STRUCTS[order][:2]
@@ -168,9 +174,7 @@ def read_twist_cdr(data: bytes) -> Tuple[float, float]:
         The bytes are not a whole CDR geometry_msgs/Twist.
 
     """
-    order = _ORDER.get(bytes(data[:2]))
-    if order is None:
-        raise ValueError(f'not CDR: encapsulation {bytes(data[:2])!r}')
+    order = _byte_order(data)
     twist = _TWIST[order]
     if len(data) < _HEADER + twist.size:
         raise ValueError(f'{len(data)} bytes is too short for geometry_msgs/Twist')
@@ -192,9 +196,7 @@ def read_diagnostic_pairs_cdr(data: bytes) -> List[Tuple[str, str]]:
         UTF-8.
 
     """
-    order = _ORDER.get(bytes(data[:2]))
-    if order is None:
-        raise ValueError(f'not CDR: encapsulation {bytes(data[:2])!r}')
+    order = _byte_order(data)
     length_struct = _STRUCTS[order][1]
     offset = _HEADER + 1                 # past the level
     for _ in range(3):                   # name, message, hardware id

@@ -153,11 +153,10 @@ class ControllerLogic(NodeLogic):
                 raise ParameterError('fleet_order', f'expected this robot and every neighbour '
                                                     f'(pose_source: fleet_poses), missing '
                                                     f'{", ".join(missing)}')
-        #: Each neighbour and its index in ``/fleet/poses`` (``pose_source: fleet_poses``), then
-        #: this robot's index there.
-        self._fleet_index = [(n, order.index(n)) for n in view.neighbours if n in order]
-        self._fleet_names = tuple(n for n, _ in self._fleet_index)
-        self._fleet_positions = tuple(i for _, i in self._fleet_index)
+        #: The neighbours in ``/fleet/poses`` (``pose_source: fleet_poses``), their indices
+        #: there, then this robot's index there.
+        self._fleet_names = tuple(n for n in view.neighbours if n in order)
+        self._fleet_positions = tuple(order.index(n) for n in self._fleet_names)
         self._own_index = order.index(name) if name in order else -1
         self._cmd_vel_topic = cmd_vel_topic(name)
         self._status_topic = status_topic(name)
@@ -297,7 +296,7 @@ class ControllerLogic(NodeLogic):
             if names:
                 self._newest_neighbour = stamp
         else:
-            for other, i in self._fleet_index:
+            for other, i in zip(self._fleet_names, self._fleet_positions, strict=True):
                 msg = intake.poses[i]
                 if intake.checked[i] and _stamp_problem(
                         msg.stamp, stamps.get(other, -math.inf), now, timeout) is None:
