@@ -38,8 +38,6 @@ __all__ = ['clock_cdr', 'diagnostic_cdr', 'fleet_poses_cdr', 'marker_array_cdr',
 #: The encapsulation header of little-endian CDR (XCDR1, a final type).
 CDR_LE = b'\x00\x01\x00\x00'
 _U32 = struct.Struct('<I')
-#: The zeros that align to 4.
-_PADS = (b'', b'\x00', b'\x00\x00', b'\x00\x00\x00')
 _STAMP = struct.Struct('<iI')
 _TWIST = struct.Struct('<6d')
 #: Pose (3 + 4), its covariance (36), twist (3 + 3) and its covariance (36) of an Odometry.
@@ -71,10 +69,8 @@ class _Payload:
         self.put(_U32.pack(n), 4)
 
     def string(self, text: str) -> None:
-        data = text.encode()
-        pad = -self.size % 4                # one chunk: the padding, the length, the bytes, NUL
-        self.chunks.append(b''.join((_PADS[pad], _U32.pack(len(data) + 1), data, b'\x00')))
-        self.size += pad + len(data) + 5
+        data = text.encode()                # the length, the bytes and the NUL: one chunk
+        self.put(b''.join((_U32.pack(len(data) + 1), data, b'\x00')), 4)
 
     def data(self) -> bytes:
         return b''.join(self.chunks)
