@@ -21,6 +21,9 @@ the process at once with exit code 0 (:mod:`wpfcbf_ros.ros.stop`).
 """
 
 import importlib
+import sys
+import traceback
+from typing import NoReturn
 
 from wpfcbf_ros.ros import stop
 
@@ -41,11 +44,32 @@ EXECUTABLES = {
 }
 
 
-def run_executable(name: str) -> None:
-    """Run executable ``name`` with the process's arguments."""
-    stop.install()
+def run_executable(name: str) -> NoReturn:
+    """Run executable ``name`` with the process's arguments; end the process with its code."""
     module, _, function = EXECUTABLES[name].partition(':')
     try:
-        getattr(importlib.import_module(module), function or 'main')()
+        stop.install(own_process=True)
+        main = getattr(importlib.import_module(module), function or 'main')
+    except stop.StopRequested:
+        stop.end(0)
+    code = 0
+    try:
+        main()
     except stop.StopRequested:
         pass
+    except SystemExit as exc:
+        code = exit_code(exc)
+    except Exception:   # printed as the interpreter would; then the same end
+        traceback.print_exc()
+        code = 1
+    stop.end(code)
+
+
+def exit_code(exc: SystemExit) -> int:
+    """Return the exit code the interpreter gives ``exc`` (printing a message it carries)."""
+    if exc.code is None:
+        return 0
+    if isinstance(exc.code, int):
+        return exc.code
+    print(exc.code, file=sys.stderr)
+    return 1

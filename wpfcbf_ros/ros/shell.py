@@ -493,10 +493,11 @@ def run(make_node: Callable[..., Node], args: Optional[Sequence[str]] = None,
         pass
     finally:
         stop.running()
-        if executor is not None:
-            executor.shutdown()
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
+        with stop.teardown():
+            if executor is not None:
+                executor.shutdown()
+            if node is not None:
+                node.destroy_node()
+            rclpy.try_shutdown()
     if failed:
         raise SystemExit(1)
