@@ -131,7 +131,13 @@ def _clean_exits(launch: Shell, count: int) -> None:
 
 @pytest.mark.parametrize('presses', [1, 3])
 def test_ros2_launch_converges_and_ctrl_c_ends_every_node_with_0(shells, presses):
-    """Once converged, Ctrl-C; three presses come while the robots still drive."""
+    """
+    Once converged, Ctrl-C; three presses come while the robots still drive.
+
+    The three come within 40 ms, while the nodes stop (a node ends about 0.1 s after its
+    signal): a press after the last node has ended reaches ``ros2 launch`` as it exits, and
+    launch's own clean-up then ends with the signal's exit code (-2), which is not the nodes'.
+    """
     launch = shells('launch_case_study.sh')
     echo = shells('topic_echo_status.sh')
 
@@ -141,7 +147,7 @@ def test_ros2_launch_converges_and_ctrl_c_ends_every_node_with_0(shells, presses
     ready = (lambda: _converged(echo)) if presses == 1 else driving
     assert wait_for(ready, 240, step=0.5), launch.output[-4000:]
     assert 'rejected input' not in launch.output, launch.output
-    launch.ctrl_c(presses)
+    launch.ctrl_c(presses, gap=0.02)
     assert launch.wait(90) == 0, launch.output[-4000:]
     _clean_exits(launch, FLEET)
     echo.stop_observer()

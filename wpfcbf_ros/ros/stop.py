@@ -76,9 +76,10 @@ __all__ = ['STOP_DEADLINE', 'TEARDOWN_DEADLINE', 'StopRequested', 'end', 'ignore
 STOP_DEADLINE = 10.0
 
 #: How long the shell's teardown may take in an executable's own process before the process
-#: ends with code 0 (s): a clean teardown takes well under a second, ros2 launch escalates to
-#: SIGTERM 5 s after its SIGINT.
-TEARDOWN_DEADLINE = 3.0
+#: ends with code 0 (s): a clean one takes 0.05 s for a robot's controller and about a second
+#: for a fleet controller of 50 robots on an idle machine; ros2 launch escalates to SIGTERM,
+#: with an error line, 5 s after its SIGINT.
+TEARDOWN_DEADLINE = 4.0
 
 _state = {'armed': False, 'installed': False, 'own_process': False, 'requested': False,
           'starting': True}
