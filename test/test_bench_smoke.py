@@ -73,6 +73,11 @@ def test_benchmark_suite_runs_and_writes_bench_json(tmp_path):
         assert 'node_cpu_per_command_ms_per_robot_fleet_poses_at_6' in written['goals']
         assert page.count('\n| `per_robot` | `fleet_poses` | 6 | 8 | ') == 1
         assert 'rclpy nodes' in format_table(result)
+        floor = written['receive_floor']       # the largest per-robot run's neighbours: 5
+        assert floor['topics'] == 5 and floor['messages_per_s'] > 0
+        assert floor['cpu_us_per_message'] == written['goals']['rclpy_receive_cpu_us_per_message']
+        assert floor['cpu_us_per_message'] > 0 and 'rclpy receive floor' in format_table(result)
+        assert 'A per-robot controller on odometry in a fleet of 6 receives 5' in page
     else:
         assert written['nodes'] == {'skipped': 'rclpy is not installed'}
 

@@ -69,6 +69,19 @@ def _nodes_table(nodes: Sequence[Dict[str, Any]], cores: int) -> List[str]:
                           rows, [False, False] + [True] * 10)
 
 
+def _floor_text(floor: Dict[str, Any]) -> List[str]:
+    """Return the paragraph on what rclpy takes to deliver one message."""
+    topics, us = floor['topics'], floor['cpu_us_per_message']
+    return [f'Receiving one robot\'s odometry in rclpy (`executor: {floor["executor"]}`, raw, '
+            f'a callback that does nothing; {topics} topics at '
+            f'{floor["messages_per_s"]:.0f} messages per second from another process): '
+            f'{_g(us)} µs of CPU a message, all threads. A per-robot controller on odometry '
+            f'in a fleet of {topics + 1} receives {topics} of them with each command: '
+            f'{_g(topics * us / 1000)} ms of its CPU per command before it computes '
+            'anything, which `pose_source: fleet_poses` (one message for the fleet) does not '
+            'pay.']
+
+
 def markdown_report(result: Dict[str, Any], command: str) -> str:
     """Return the tables of a :func:`~wpfcbf_ros.benchmarks.suite.run_suite` result as Markdown."""
     m = result['machine']
@@ -102,6 +115,8 @@ def markdown_report(result: Dict[str, Any], command: str) -> str:
     lines += ['', '### The rclpy nodes', '']
     if isinstance(nodes, list) and nodes:
         lines += _nodes_table(nodes, m['cores'])
+        if 'receive_floor' in result:
+            lines += ['', *_floor_text(result['receive_floor'])]
     else:
         lines.append('Not measured: rclpy is not installed where this run took place.')
     jobs, sweep = result['campaigns']['jobs'], result['campaigns']['sweep']

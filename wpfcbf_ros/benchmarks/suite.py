@@ -114,6 +114,17 @@ def _node_row(deployment: str, robots: int, seconds: float,
     return json.loads(out.stdout.strip().splitlines()[-1])
 
 
+def _floor_row(topics: int, seconds: float) -> Dict[str, Any]:
+    """Measure rclpy's CPU per received message in a fresh process (``receive_floor``)."""
+    command = [sys.executable, '-m', 'wpfcbf_ros.ros.receive_floor', '--topics', str(topics),
+               '--seconds', str(seconds)]
+    out = subprocess.run(command, check=False, capture_output=True, text=True, timeout=600)
+    if out.returncode:
+        raise RuntimeError(f'the receive floor ({topics} topics) failed with exit code '
+                           f'{out.returncode}:\n{out.stderr[-4000:]}')
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
 def _lookup(rows, **match):
     return next(r for r in rows if all(r[k] == v for k, v in match.items()))
 
@@ -143,7 +154,10 @@ def run_suite(quick: bool = False, out: Optional[Path] = None,
     runs = (NODE_RUNS if node_runs is None else tuple(node_runs)) if rclpy_available() else ()
     seconds = node_seconds or (10.0 if quick else 30.0)
     layouts, duration = campaign_size or CAMPAIGN_SIZE[quick]
-    total = 3 + len(fleet_sizes) + len(baseline_sizes) + len(runs)
+    # The floor under the largest per-robot run on odometry: its neighbours' messages a command.
+    floor_topics = max((robots - 1 for deployment, robots, *source in runs
+                        if deployment == 'per_robot' and not source), default=0)
+    total = 3 + len(fleet_sizes) + len(baseline_sizes) + len(runs) + bool(floor_topics)
     progress(0, total, f'per-robot step: {calls} calls per solver and neighbour count')
     per_robot = per_robot_benchmark(calls)
     fleet: List[Dict[str, float]] = []
@@ -159,10 +173,14 @@ def run_suite(quick: bool = False, out: Optional[Path] = None,
         central.append(_centralised_row(n, reps))
     nodes: List[Dict[str, Any]] = []
     for deployment, robots, *source in runs:
-        progress(total - 2 - len(runs) + len(nodes), total,
+        progress(total - 2 - bool(floor_topics) - len(runs) + len(nodes), total,
                  f'rclpy nodes: {deployment}, {robots} robots, {seconds:g} s'
                  + (f', poses from {source[0]}' if source else ''))
         nodes.append(_node_row(deployment, robots, seconds, *source))
+    receive: Optional[Dict[str, Any]] = None
+    if floor_topics:
+        progress(total - 3, total, f'rclpy receive floor: {floor_topics} topics, {seconds:g} s')
+        receive = _floor_row(floor_topics, seconds)
     progress(total - 2, total, f'campaign: {CAMPAIGN_ROBOTS} robots, {layouts} layouts, '
                                f'1 job and {os.cpu_count()}')
     speedup = campaign_speedup(CAMPAIGN_ROBOTS, layouts, duration)
@@ -196,6 +214,9 @@ def run_suite(quick: bool = False, out: Optional[Path] = None,
         goals[f'node_commands_per_s_slowest_{at}'] = row['commands_per_s_slowest']
         goals[f'node_latency_p99_ms_{at}'] = row['latency_p99_ms']
         goals[f'node_cpu_per_command_ms_{at}'] = row['controller_cpu_per_command_ms']
+    if receive is not None:
+        result['receive_floor'] = receive
+        goals['rclpy_receive_cpu_us_per_message'] = receive['cpu_us_per_message']
     result['campaigns'] = {'jobs': speedup, 'sweep': swept}
     goals[f'campaign_speedup_at_{speedup["jobs"]}_jobs'] = speedup['speedup']
     if out is not None:
@@ -234,6 +255,11 @@ def format_table(result: Dict[str, Any]) -> str:
                          f'{r["controller_cpu_per_command_ms"]:>10.2f} '
                          f'{r["controller_peak_rss_mib"]:>12.1f} '
                          f'{r["others_busy_cores"]:>12.2f}')
+    if 'receive_floor' in result:
+        floor = result['receive_floor']
+        lines += ['', f'rclpy receive floor: {floor["cpu_us_per_message"]:.1f} us of CPU a '
+                      f'message, {floor["topics"]} topics at {floor["messages_per_s"]:.0f} '
+                      'messages/s, a callback that does nothing']
     jobs, sweep = result['campaigns']['jobs'], result['campaigns']['sweep']
     lines += ['', f'campaign, {jobs["robots"]} robots, {jobs["layouts"]} layouts of at most '
                   f'{jobs["duration"]:g} s: {jobs["wall_1_job_s"]:.1f} s with 1 job, '
