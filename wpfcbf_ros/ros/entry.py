@@ -58,14 +58,14 @@ def run_executable(name: str) -> NoReturn:
     except stop.StopRequested:
         pass
     except SystemExit as exc:
-        code = exit_code(exc)
+        code = _exit_code(exc)
     except Exception:   # printed as the interpreter would; then the same end
         traceback.print_exc()
         code = 1
     stop.end(code)
 
 
-def exit_code(exc: SystemExit) -> int:
+def _exit_code(exc: SystemExit) -> int:
     """Return the exit code the interpreter gives ``exc`` (printing a message it carries)."""
     if exc.code is None:
         return 0
