@@ -56,11 +56,20 @@ def machine() -> Dict[str, Any]:
             'load_average_1min': os.getloadavg()[0]}
 
 
+def _json_line(module: str, args: Sequence[str], what: str) -> Dict[str, Any]:
+    """Run ``python -m module args`` in a fresh process; return the JSON line it prints last."""
+    out = subprocess.run([sys.executable, '-m', module, *args], check=False,
+                         capture_output=True, text=True, timeout=600)
+    if out.returncode:
+        raise RuntimeError(f'{what} failed with exit code {out.returncode}:\n'
+                           f'{out.stderr[-4000:]}')
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
 def _fleet_row(robots: int, steps: int) -> Dict[str, float]:
     """Measure one fleet size in a fresh process (its peak RSS is then its own)."""
-    out = subprocess.run([sys.executable, '-m', 'wpfcbf_ros.benchmarks.fleet_step', str(robots),
-                          str(steps)], check=True, capture_output=True, text=True)
-    return json.loads(out.stdout.strip().splitlines()[-1])
+    return _json_line('wpfcbf_ros.benchmarks.fleet_step', [str(robots), str(steps)],
+                      f'the fleet step ({robots} robots)')
 
 
 def _fleet_steps(robots: int, quick: bool) -> int:
@@ -104,25 +113,17 @@ def rclpy_available() -> bool:
 def _node_row(deployment: str, robots: int, seconds: float,
               pose_source: str = 'odometry') -> Dict[str, Any]:
     """Measure the real rclpy nodes in a fresh process (``wpfcbf_ros.ros.latency_probe``)."""
-    command = [sys.executable, '-m', 'wpfcbf_ros.ros.latency_probe', '--deployment', deployment,
-               '--robots', str(robots), '--seconds', str(seconds),
-               '--pose-source', pose_source]
-    out = subprocess.run(command, check=False, capture_output=True, text=True, timeout=600)
-    if out.returncode:
-        raise RuntimeError(f'the node benchmark ({deployment}, {robots} robots) failed with '
-                           f'exit code {out.returncode}:\n{out.stderr[-4000:]}')
-    return json.loads(out.stdout.strip().splitlines()[-1])
+    return _json_line('wpfcbf_ros.ros.latency_probe',
+                      ['--deployment', deployment, '--robots', str(robots),
+                       '--seconds', str(seconds), '--pose-source', pose_source],
+                      f'the node benchmark ({deployment}, {robots} robots)')
 
 
 def _floor_row(topics: int, seconds: float) -> Dict[str, Any]:
     """Measure rclpy's CPU per received message in a fresh process (``receive_floor``)."""
-    command = [sys.executable, '-m', 'wpfcbf_ros.ros.receive_floor', '--topics', str(topics),
-               '--seconds', str(seconds)]
-    out = subprocess.run(command, check=False, capture_output=True, text=True, timeout=600)
-    if out.returncode:
-        raise RuntimeError(f'the receive floor ({topics} topics) failed with exit code '
-                           f'{out.returncode}:\n{out.stderr[-4000:]}')
-    return json.loads(out.stdout.strip().splitlines()[-1])
+    return _json_line('wpfcbf_ros.ros.receive_floor',
+                      ['--topics', str(topics), '--seconds', str(seconds)],
+                      f'the receive floor ({topics} topics)')
 
 
 def _lookup(rows, **match):
