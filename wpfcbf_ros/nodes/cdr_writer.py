@@ -25,7 +25,7 @@ NUL, its UTF-8 bytes and the NUL; a sequence its ``uint32`` count, then its elem
 
 import math
 import struct
-from typing import Iterable, List, Tuple
+from typing import Iterable, List
 
 from wpfcbf_ros.core.angles import quaternion_from_yaw
 from wpfcbf_ros.nodes.messages import FleetPoses, MARKER_KINDS, MarkerArray, Odometry, Velocity
@@ -43,6 +43,10 @@ _TWIST = struct.Struct('<6d')
 #: Pose (3 + 4), its covariance (36), twist (3 + 3) and its covariance (36) of an Odometry.
 _ODOMETRY_TAIL = struct.Struct('<85d')
 _ZEROS = (0.0,) * 36
+#: The zeros that align a value to 2, 4 or 8 bytes, by their count.
+_PADDING = tuple(bytes(n) for n in range(8))
+#: A string's NUL and the zeros that align what follows to 4, by the string's length mod 4.
+_NUL_THEN_PADDING = tuple(bytes(1 + (-n) % 4) for n in range(4))
 _I32X3 = struct.Struct('<3i')
 #: A marker's pose (position, quaternion) and scale.
 _POSE_SCALE = struct.Struct('<10d')
@@ -60,7 +64,7 @@ class _Payload:
     def put(self, data: bytes, align: int) -> None:
         pad = -self.size % align
         if pad:
-            self.chunks.append(bytes(pad))
+            self.chunks.append(_PADDING[pad])
         self.chunks.append(data)
         self.size += pad + len(data)
 
@@ -69,8 +73,30 @@ class _Payload:
         self.put(_U32.pack(n), 4)
 
     def string(self, text: str) -> None:
-        data = text.encode()                # the length, the bytes and the NUL: one chunk
-        self.put(b''.join((_U32.pack(len(data) + 1), data, b'\x00')), 4)
+        self.strings((text,))
+
+    def strings(self, texts: Iterable[str]) -> None:
+        """
+        Write strings one after the other: each its length, its bytes and the NUL.
+
+        Each one's NUL comes with the padding that aligns the next length (a status writes
+        dozens of strings: this is its hot loop); the last one's without.
+        """
+        pad = -self.size % 4
+        chunks = self.chunks
+        if pad:
+            chunks.append(_PADDING[pad])
+        start = len(chunks)
+        add, pack, ends = chunks.append, _U32.pack, _NUL_THEN_PADDING
+        for text in texts:
+            data = text.encode()
+            n = len(data) + 1
+            add(pack(n))
+            add(data)
+            add(ends[n % 4])
+        if len(chunks) > start:
+            chunks[-1] = b'\x00'
+        self.size += pad + sum(map(len, chunks[start:]))
 
     def data(self) -> bytes:
         return b''.join(self.chunks)
@@ -134,19 +160,10 @@ def diagnostic_cdr(d: Diagnostic) -> bytes:
     """Return the diagnostic_msgs/DiagnosticStatus of a diagnostic (no hardware id)."""
     payload = _Payload()
     payload.put(bytes((d.level,)), 1)
-    payload.string(d.name)
-    payload.string(d.message)
-    payload.string('')
-    _pairs(payload, d.pairs)
+    payload.strings((d.name, d.message, ''))
+    payload.count(len(d.pairs))
+    payload.strings(text for pair in d.pairs for text in pair)
     return payload.data()
-
-
-def _pairs(payload: _Payload, pairs: Iterable[Tuple[str, str]]) -> None:
-    pairs = list(pairs)
-    payload.count(len(pairs))
-    for key, value in pairs:
-        payload.string(key)
-        payload.string(value)
 
 
 def marker_array_cdr(markers: MarkerArray) -> bytes:
