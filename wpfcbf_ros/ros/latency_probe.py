@@ -56,6 +56,8 @@ from typing import Any, Callable, cast, Dict, List, Mapping, Sequence, Tuple
 
 import numpy as np
 import rclpy
+from rclpy.event_handler import SubscriptionEventCallbacks
+from rclpy.executors import Executor, SingleThreadedExecutor
 from rclpy.node import Node
 import yaml
 
@@ -81,6 +83,9 @@ DEPLOYMENTS: Dict[str, Callable[[ParameterFile, str], List[NodeLaunch]]] = {
 
 #: How long every controller is given to send its first command (s).
 STARTUP_TIMEOUT = 120.0
+
+#: How often the probe looks whether a node of the fleet has exited (s).
+CHECK_PERIOD = 0.2
 
 #: The probe's queue per topic: deep enough that a busy probe loses no sample.
 QUEUE = 200
@@ -159,13 +164,37 @@ def _check_alive(procs: Mapping[str, subprocess.Popen], logs: Mapping[str, Path]
                                f'its log ends:\n{_log_tail(logs[fqn])}')
 
 
-def _spin(node: Node, seconds: float, done: Callable[[], bool] = lambda: False,
+def _spin(executor: Executor, seconds: float, done: Callable[[], bool] = lambda: False,
           check: Callable[[], None] = lambda: None) -> None:
-    """Spin ``node`` for ``seconds`` or until ``done()``, calling ``check()`` after each wait."""
-    end = time.monotonic() + seconds
-    while time.monotonic() < end and not done():
-        rclpy.spin_once(node, timeout_sec=0.01)
-        check()
+    """
+    Spin for ``seconds`` or until ``done()``, calling ``check()`` every :data:`CHECK_PERIOD` s.
+
+    One executor for the whole run, which waits once for every message ready together (rclpy's
+    ``spin_once`` function rebuilds the wait set for each): the probe's own receiving takes
+    less of the cores the fleet runs on. Not the EventsExecutor, which cannot call a
+    callback with the message info, and the probe needs its timestamps.
+    """
+    now = time.monotonic()
+    end, checked = now + seconds, now
+    while now < end and not done():
+        executor.spin_once(timeout_sec=0.01)
+        now = time.monotonic()
+        if now - checked >= CHECK_PERIOD:
+            check()
+            checked = now
+
+
+def _subscribe(node: Node, ros_type: str, topic: str,
+               callback: Callable[[Any, Dict[str, Any]], None]) -> None:
+    """
+    Subscribe the probe to ``topic``, raw, its callback given the message info too.
+
+    Without rclpy's default QoS event handlers: the executor would go through each in Python
+    at every wake-up, for every subscription.
+    """
+    node.create_subscription(message_class(ros_type), topic, cast(Any, callback), QUEUE,
+                             raw=True, event_callbacks=SubscriptionEventCallbacks(
+                                 use_default_callbacks=False))
 
 
 def _stop(procs: Mapping[str, subprocess.Popen], grace: float = STOP_GRACE) -> List[str]:
@@ -237,6 +266,7 @@ def node_figures(trigger: str = 'odometry', robots: int = 6, seconds: float = 20
         recording = [False]
         rclpy.init()
         node = rclpy.create_node('latency_probe')
+        spinner = SingleThreadedExecutor()
         try:
             for spec in plan:
                 with logs[spec.fqn].open('wb') as log:
@@ -257,19 +287,17 @@ def node_figures(trigger: str = 'odometry', robots: int = 6, seconds: float = 20
                 # rclpy hands a callback of two arguments the message info too; the probe
                 # needs no message content, so it takes the bytes (raw) and decodes nothing
                 if pose_source == 'odometry':
-                    node.create_subscription(message_class(ODOM.ros_type), ODOM.name(robot),
-                                             cast(Any, odom), QUEUE, raw=True)
-                node.create_subscription(message_class(CMD_VEL.ros_type), CMD_VEL.name(robot),
-                                         cast(Any, cmd), QUEUE, raw=True)
+                    _subscribe(node, ODOM.ros_type, ODOM.name(robot), odom)
+                _subscribe(node, CMD_VEL.ros_type, CMD_VEL.name(robot), cmd)
             if pose_source == 'fleet_poses':
                 def poses(msg: Any, info: Dict[str, Any]) -> None:
                     if recording[0]:
                         for sent in odom_sent.values():
                             sent.append(info['source_timestamp'])
                         sim_clock.append((info['source_timestamp'], read_stamp_cdr(msg)))
-                node.create_subscription(message_class(FLEET_POSES.ros_type), FLEET_POSES.name(),
-                                         cast(Any, poses), QUEUE, raw=True)
-            _spin(node, STARTUP_TIMEOUT, lambda: len(heard) == len(names),
+                _subscribe(node, FLEET_POSES.ros_type, FLEET_POSES.name(), poses)
+            spinner.add_node(node)
+            _spin(spinner, STARTUP_TIMEOUT, lambda: len(heard) == len(names),
                   lambda: _check_alive(procs, logs))
             silent = sorted(set(names) - heard)
             if silent:
@@ -277,18 +305,19 @@ def node_figures(trigger: str = 'odometry', robots: int = 6, seconds: float = 20
                     f'no command from {", ".join(silent)} within {STARTUP_TIMEOUT:.0f} s; '
                     f'the log of {silent[0]}\'s controller ends:\n'
                     + _log_tail(_controller_log(silent[0], controllers, logs)))
-            _spin(node, warmup)
+            _spin(spinner, warmup)
             before = {fqn: _proc_figures(proc.pid) for fqn, proc in procs.items()}
             busy_before, own_before = _machine_busy_s(), _own_cpu_s()
             recording[0] = True
             begin = time.monotonic()
-            _spin(node, seconds)
+            _spin(spinner, seconds)
             wall = time.monotonic() - begin
             recording[0] = False
             busy, own = _machine_busy_s() - busy_before, _own_cpu_s() - own_before
             _check_alive(procs, logs)
             after = {fqn: _proc_figures(proc.pid) for fqn, proc in procs.items()}
         finally:
+            spinner.shutdown()
             node.destroy_node()
             rclpy.try_shutdown()
             killed = _stop(procs)
@@ -320,6 +349,7 @@ def node_figures(trigger: str = 'odometry', robots: int = 6, seconds: float = 20
             'supervisor_cpu_per_s': (after[SUPERVISOR_FQN]['cpu_s']
                                      - before[SUPERVISOR_FQN]['cpu_s']) / wall,
             'controller_peak_rss_mib': max(after[fqn]['peak_rss_mib'] for fqn in fqns),
+            'probe_cpu_per_s': own / wall,
             'machine_busy_cores': busy / wall,
             'others_busy_cores': max(0.0, busy - fleet_cpu - own) / wall,
             'killed_at_stop': killed}
