@@ -17,6 +17,7 @@
 from collections import defaultdict
 import dataclasses
 from pathlib import Path
+import random
 import subprocess
 import sys
 
@@ -25,6 +26,7 @@ import pytest
 from wpfcbf_ros.errors import ParameterError
 from wpfcbf_ros.nodes import (ControllerLogic, FleetControllerLogic, InProcessBus,
                               SimulatorLogic, SupervisorLogic)
+from wpfcbf_ros.nodes.controller import share_odometry
 from wpfcbf_ros.nodes.messages import Odometry
 from wpfcbf_ros.nodes.topics import cmd_vel_topic, odom_topic, route, status_topic
 from wpfcbf_ros.params.yaml_file import load_parameter_file
@@ -154,6 +156,29 @@ def test_a_lost_neighbour_and_an_invalid_pose_are_handled_as_by_each_controller(
     own = [m.reason for _, m in fleet.log[status_topic('robot_3')]]
     assert any(reason.startswith('odometry stale') for reason in own)
     assert node.alone > 0 and node.batches > 0
+
+
+def test_odometry_shared_with_the_fleet_is_taken_as_each_controller_takes_it():
+    rng = random.Random(7)
+    params = {'robot_name': 'robot_1', 'neighbours': ['robot_2', 'robot_3'],
+              'odom_timeout': 0.5}
+    shared, alone = ControllerLogic(params), ControllerLogic(params)
+    now = 0.0
+    for _ in range(400):
+        now += rng.choice([0.0, 0.03, -1.0]) if now > 1.0 else 0.03
+        source = rng.choice(['robot_2', 'robot_3'])
+        stamp = now + rng.choice([0.0, -0.03, -0.06, 0.2, 0.6])    # late, early, future
+        msg = Odometry(stamp, rng.random(), rng.random(), rng.random())
+        share_odometry([shared], source, msg, now)
+        alone.take_odometry(source, msg, now, checked=True)
+        assert shared.pose_of(source) == alone.pose_of(source)
+        shared.take_odometry('robot_1', Odometry(now, 0.0, 0.0, 0.0), now)
+        alone.take_odometry('robot_1', Odometry(now, 0.0, 0.0, 0.0), now)
+        heard = [n for n in ('robot_2', 'robot_3') if alone.pose_of(n) is not None]
+        assert shared.neighbour_reach(heard) == alone.neighbour_reach(heard)
+    assert shared.rejected == alone.rejected
+    assert {'duplicate odometry from robot_2', 'odometry out of order from robot_3',
+            'odometry stamped in the future from robot_2'} <= set(shared.rejected)
 
 
 def test_robots_on_osqp_are_stepped_by_their_own_controller():

@@ -21,7 +21,7 @@ The rclpy executable is :mod:`wpfcbf_ros.ros.controller_node`; over DDS it is
 
 from dataclasses import dataclass, replace
 import math
-from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple
+from typing import Any, Dict, Iterable, List, Mapping, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -44,7 +44,7 @@ from wpfcbf_ros.params.validate import validate_parameters
 from wpfcbf_ros.params.views import ControllerParameters
 
 __all__ = ['DISABLED', 'STALE_PERIODS', 'TRIGGER_SLACK', 'ControllerLogic', 'FleetPoseIntake',
-           'Pose', 'StepInputs']
+           'Pose', 'StepInputs', 'share_odometry']
 
 #: The stop reason of a disabled controller (``~/enable`` false).
 DISABLED = 'disabled (~/enable)'
@@ -647,6 +647,29 @@ class ControllerLogic(NodeLogic):
             fresh_rejections=self.new_rejections(),
             rejected_total=sum(self.rejected.values()), held=self.held_back(now),
             disabled=not self.enabled)]
+
+
+def share_odometry(members: Iterable['ControllerLogic'], source: str, msg: Odometry,
+                   now: float) -> None:
+    """
+    Give robot ``source``'s odometry to ``members`` that avoid it, as their own nodes would.
+
+    What each one's :meth:`~ControllerLogic.take_odometry` does with ``checked`` true, in one
+    loop: a fleet controller gives every robot's odometry to every other robot, twenty
+    times twenty messages a tick at twenty robots. ``msg`` has no :func:`odometry_problem`,
+    and ``source`` is no member's own robot.
+    """
+    stamp, pose, problem = msg.stamp, (msg.x, msg.y, msg.phi), _stamp_problem
+    for member in members:
+        stamps = member._stamps
+        reason = problem(stamp, stamps.get(source, -math.inf), now,
+                         member.controller.view.odom_timeout)
+        if reason is None:
+            stamps[source] = stamp
+            member._poses[source] = pose
+            member._newest_neighbour = max(member._newest_neighbour, stamp)
+        else:
+            member.reject(f'{reason} from {source}')
 
 
 def _stamp_problem(stamp: float, last: float, now: float, timeout: float) -> Optional[str]:

@@ -59,8 +59,8 @@ from wpfcbf_ros.control.controller import ControlResult
 from wpfcbf_ros.control.rows import FAMILIES
 from wpfcbf_ros.errors import ParameterError
 from wpfcbf_ros.fleet.batch import FleetController, FleetResult
-from wpfcbf_ros.nodes.controller import (ControllerLogic, FleetPoseIntake, Pose, StepInputs,
-                                         TRIGGER_SLACK)
+from wpfcbf_ros.nodes.controller import (ControllerLogic, FleetPoseIntake, Pose, share_odometry,
+                                         StepInputs, TRIGGER_SLACK)
 from wpfcbf_ros.nodes.diagnostics import DiagnosticRecord
 from wpfcbf_ros.nodes.logic import Handler, NodeLogic, odometry_problem, Publication, Service
 from wpfcbf_ros.nodes.messages import FleetPoses, Odometry, ParameterChange
@@ -110,6 +110,8 @@ class FleetControllerLogic(NodeLogic):
         #: The robots' controller logics, by robot.
         self.members: Dict[str, ControllerLogic] = {}
         self._takers: Dict[str, List[ControllerLogic]] = {}
+        #: The takers of each robot's odometry but its own controller: those that avoid it.
+        self._avoiders: Dict[str, List[ControllerLogic]] = {}
         #: The members on ``pose_source: fleet_poses`` and their places in ``/fleet/poses``, in
         #: that order.
         self._pose_takers: List[Tuple[ControllerLogic, int]] = []
@@ -150,6 +152,8 @@ class FleetControllerLogic(NodeLogic):
             self._pose_takers.sort(key=lambda taker: taker[1])
         for source in (robot, *member.view.neighbours):
             self._takers.setdefault(source, []).append(member)
+            if source != robot:
+                self._avoiders.setdefault(source, []).append(member)
             if source not in self._index:
                 self._index[source] = len(self._order)
                 self._order.append(source)
@@ -238,13 +242,13 @@ class FleetControllerLogic(NodeLogic):
         """Give robot ``source``'s odometry to every member that takes it."""
         if math.isfinite(msg.stamp):
             self._heard[source] = msg.stamp
-        own = None
-        checked = odometry_problem(msg) is None     # else each member counts the rejection
-        for member in self._takers.get(source, ()):
-            if member.robot == source:
-                own = member
-            else:
-                member.take_odometry(source, msg, now, checked)
+        checked = odometry_problem(msg) is None
+        if checked:
+            share_odometry(self._avoiders.get(source, ()), source, msg, now)
+        else:                                       # each member counts the rejection
+            for member in self._avoiders.get(source, ()):
+                member.take_odometry(source, msg, now)
+        own = self.members.get(source)
         if own is not None and own.take_odometry(source, msg, now, checked) and \
                 own.triggered(now):
             self._pending.setdefault(source, now)
