@@ -255,6 +255,17 @@ def test_simulator_publishes_clock_and_stamps_simulated_time(executor):
     assert stamp.sec + 1e-9 * stamp.nanosec < 1000.0       # simulated, not the epoch
 
 
+def test_a_node_gives_its_logic_the_time_of_its_ros_clock(executor):
+    node = added(executor, ControllerNode(namespace='robot_1'))
+    before = node.get_clock().now().nanoseconds * 1e-9
+    now = node.now()
+    assert before <= now <= node.get_clock().now().nanoseconds * 1e-9
+    assert node.set_parameters([Parameter('use_sim_time', value=True)])[0].successful
+    assert node.now() == 0.0                              # no /clock yet
+    assert node.set_parameters([Parameter('use_sim_time', value=False)])[0].successful
+    assert node.now() >= now
+
+
 def test_controller_on_sim_time_says_it_waits_for_the_clock(executor):
     added(executor, ControllerNode(namespace='robot_1', parameter_overrides=[
         Parameter('use_sim_time', value=True)]))

@@ -24,6 +24,7 @@ and route what its handlers return. :func:`run` runs such a node until a signal 
 from collections import Counter
 import dataclasses
 import sys
+import time
 from typing import Any, Callable, Dict, List, Mapping, Optional, Sequence
 
 import rclpy
@@ -425,8 +426,16 @@ class LogicNode(Node):
         return callback
 
     def now(self) -> float:
-        """Return the time the logic is given: the node's clock in seconds."""
-        return node_seconds(self)
+        """
+        Return the time the logic is given: the node's clock in seconds.
+
+        Without ``use_sim_time`` the node's clock (ROS time, not overridden) is the system
+        clock, read here directly: every message's callback reads it, and rclpy's
+        ``Clock.now`` takes about 5 us to build its ``Time``.
+        """
+        if self.use_sim_time:
+            return node_seconds(self)
+        return time.time_ns() * 1e-9
 
     def clock_started(self) -> bool:
         """Return whether the node's clock runs (always, unless waiting for ``/clock``)."""
