@@ -30,7 +30,8 @@ from numpy.typing import ArrayLike
 from wpfcbf_ros.core.angles import wrap_angle
 from wpfcbf_ros.errors import BarrierDomainError, ParameterError
 
-__all__ = ['BarrierState', 'PointState', 'WeightedPolarBarrier', 'virtual_point']
+__all__ = ['BarrierState', 'PointState', 'PolarTerms', 'WeightedPolarBarrier',
+           'virtual_point']
 
 #: Below this polar radius R_G the barrier is reported undefined (the polar centre).
 POLAR_CENTRE_TOLERANCE = 1e-9
@@ -64,6 +65,20 @@ class BarrierState(NamedTuple):
     lie: np.ndarray
 
 
+class PolarTerms(NamedTuple):
+    """
+    The polar terms at virtual points r (all broadcast shapes), from which the rest derives.
+
+    ``a = (R_G - 1) / sigma2`` and ``b = wrap(theta_G - theta_0) / sigma1``, shape ``(...)``,
+    and their gradients with respect to r, shape ``(..., 2)``.
+    """
+
+    a: np.ndarray
+    b: np.ndarray
+    grad_a: np.ndarray
+    grad_b: np.ndarray
+
+
 class PointState(NamedTuple):
     """
     One robot's barrier evaluation (plain floats), from :meth:`WeightedPolarBarrier.point`.
@@ -80,6 +95,13 @@ class PointState(NamedTuple):
 
 
 _UNDEFINED = PointState(False, 0.0, 0.0, 0.0, 0.0)
+
+
+def _stacked(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """Return ``np.stack((x, y), axis=-1)`` of two arrays of one shape, without its overhead."""
+    out = np.empty((*np.shape(x), 2))
+    out[..., 0], out[..., 1] = x, y
+    return out
 
 
 @dataclass(frozen=True)
@@ -168,16 +190,24 @@ class WeightedPolarBarrier:
             radius = np.hypot(k * rx, k * ry + 1.0)
         return np.isfinite(radius) & (radius > POLAR_CENTRE_TOLERANCE)
 
-    def _polar_terms(self, rx: ArrayLike, ry: ArrayLike):
-        """Return a, b and their gradients (..., 2) w.r.t. r; raise where undefined."""
-        rx, ry = np.broadcast_arrays(np.asarray(rx, dtype=float), np.asarray(ry, dtype=float))
+    def polar_terms(self, rx: ArrayLike, ry: ArrayLike) -> PolarTerms:
+        """
+        Return the polar terms a, b at r and their gradients; raise where undefined.
+
+        Every other quantity at r derives from them: a caller that needs several (the fleet
+        controller: the outward heading, Upsilon, grad Omega) evaluates them once and passes
+        them to the ``*_of`` methods.
+        """
+        rx, ry = np.asarray(rx, dtype=float), np.asarray(ry, dtype=float)
+        if rx.shape != ry.shape:
+            rx, ry = np.broadcast_arrays(rx, ry)
         k = self.kappa
         gx = k * rx
         gy = k * ry + 1.0
         radius = np.hypot(gx, gy)
-        if not np.all(np.isfinite(radius)) or np.any(radius <= POLAR_CENTRE_TOLERANCE):
-            bad = ~(np.isfinite(radius) & (radius > POLAR_CENTRE_TOLERANCE))
-            idx = np.argwhere(bad)[0] if rx.ndim else ()
+        defined = np.isfinite(radius) & (radius > POLAR_CENTRE_TOLERANCE)
+        if not defined.all():
+            idx = np.argwhere(~defined)[0] if rx.ndim else ()
             raise BarrierDomainError(
                 f'barrier undefined at r = ({rx[tuple(idx)]!r}, {ry[tuple(idx)]!r}): expected '
                 f'finite values away from the polar centre {self.polar_centre}')
@@ -186,35 +216,37 @@ class WeightedPolarBarrier:
         a = (radius - 1.0) / self.sigma2
         b = wrap_angle(theta - self.theta0) / self.sigma1
         # grad R_G = kappa Gamma / R_G ; grad theta_G = kappa (-Gamma_y, Gamma_x) / R_G^2
-        grad_a = np.stack((k * gx, k * gy), axis=-1) / (self.sigma2 * radius)[..., None]
-        grad_b = np.stack((-k * gy, k * gx), axis=-1) / (self.sigma1 * radius**2)[..., None]
-        return a, b, grad_a, grad_b
+        grad_a = _stacked(k * gx, k * gy)
+        grad_a /= (self.sigma2 * radius)[..., None]
+        grad_b = _stacked(-k * gy, k * gx)
+        grad_b /= (self.sigma1 * radius**2)[..., None]
+        return PolarTerms(a, b, grad_a, grad_b)
 
     def polar_coordinates(self, rx: ArrayLike, ry: ArrayLike) -> Tuple[np.ndarray, np.ndarray]:
         """Return ``(a, b)``, the normalised radial and angular terms at r."""
-        a, b, _, _ = self._polar_terms(rx, ry)
+        a, b, _, _ = self.polar_terms(rx, ry)
         return a, b
 
     def _heading_term(self, phi: ArrayLike, phi_term: ArrayLike) -> np.ndarray:
         phi = np.asarray(phi, dtype=float)
         phi_term = np.asarray(phi_term, dtype=float)
-        if not (np.all(np.isfinite(phi)) and np.all(np.isfinite(phi_term))):
+        if not (np.isfinite(phi).all() and np.isfinite(phi_term).all()):
             raise BarrierDomainError('barrier undefined: phi and phi_term must be finite')
         return self.abs_kappa * wrap_angle(phi - phi_term) / self.sigma3
 
     # -- Omega (Definition 2) -------------------------------------------------------------
     def omega(self, rx: ArrayLike, ry: ArrayLike) -> np.ndarray:
         """Omega(r) = (a^p + b^p)^(1/p), the weighted polar Lp function (Definition 2)."""
-        a, b, _, _ = self._polar_terms(rx, ry)
+        a, b, _, _ = self.polar_terms(rx, ry)
         return (a**self.p + b**self.p) ** (1.0 / self.p)
 
     def omega_gradient(self, rx: ArrayLike, ry: ArrayLike) -> np.ndarray:
         """Return grad Omega(r), shape (..., 2); zero where Omega = 0."""
-        return self._omega_gradient(*self._polar_terms(rx, ry))
+        return self.omega_gradient_of(self.polar_terms(rx, ry))
 
-    def _omega_gradient(self, a: np.ndarray, b: np.ndarray, grad_a: np.ndarray,
-                        grad_b: np.ndarray) -> np.ndarray:
-        """Return grad Omega from the polar terms :meth:`_polar_terms` returns."""
+    def omega_gradient_of(self, terms: PolarTerms) -> np.ndarray:
+        """Return :meth:`omega_gradient` from the polar terms :meth:`polar_terms` returns."""
+        a, b, grad_a, grad_b = terms
         p = self.p
         norm = (a**p + b**p) ** (1.0 / p)
         safe = np.where(norm > 0.0, norm, 1.0)
@@ -229,18 +261,20 @@ class WeightedPolarBarrier:
         Where grad Omega vanishes (Omega = 0, the set's centre) the radial direction of the
         polar map, grad R_G, is used instead.
         """
-        terms = self._polar_terms(rx, ry)
-        g = self._omega_gradient(*terms)
-        grad_a = terms[2]
-        degenerate = np.hypot(g[..., 0], g[..., 1]) <= 1e-12
-        g = np.where(degenerate[..., None], grad_a, g)
+        terms = self.polar_terms(rx, ry)
+        return self.outward_heading_of(terms, self.omega_gradient_of(terms))
+
+    def outward_heading_of(self, terms: PolarTerms, gradient: np.ndarray) -> np.ndarray:
+        """Return :meth:`outward_heading` from the polar terms and grad Omega at r."""
+        degenerate = np.hypot(gradient[..., 0], gradient[..., 1]) <= 1e-12
+        g = np.where(degenerate[..., None], terms.grad_a, gradient)
         return np.arctan2(g[..., 1], g[..., 0])
 
     # -- Upsilon (eq. 16) -----------------------------------------------------------------
     def value(self, rx: ArrayLike, ry: ArrayLike, phi: ArrayLike,
               phi_term: ArrayLike) -> np.ndarray:
         """Upsilon(r, phi) (eq. 16); G = {Upsilon >= 0}."""
-        a, b, _, _ = self._polar_terms(rx, ry)
+        a, b, _, _ = self.polar_terms(rx, ry)
         c = self._heading_term(phi, phi_term)
         p = self.p
         s = self.mu1 * (a**p + b**p) + self.mu2 * c**p
@@ -259,9 +293,16 @@ class WeightedPolarBarrier:
         ``mu1`` and ``mu2`` (arrays broadcasting with the state) override the barrier's weights,
         so robots in different stages of Algorithm 1 are evaluated in one call.
         """
-        a, b, grad_a, grad_b = self._polar_terms(rx, ry)
+        return self.evaluate_of(self.polar_terms(rx, ry), phi, phi_term, l, mu1, mu2)
+
+    def evaluate_of(self, terms: PolarTerms, phi: ArrayLike, phi_term: ArrayLike,
+                    l: float, mu1: Optional[ArrayLike] = None,  # noqa: E741
+                    mu2: Optional[ArrayLike] = None) -> BarrierState:
+        """Return :meth:`evaluate` from the polar terms at r (:meth:`polar_terms`)."""
+        a, b, grad_a, grad_b = terms
         c = self._heading_term(phi, phi_term)
-        a, b, c = np.broadcast_arrays(a, b, c)
+        if not (a.ndim and a.shape == b.shape == c.shape):
+            a, b, c = np.broadcast_arrays(a, b, c)
         p = self.p
         mu1 = self.mu1 if mu1 is None else np.asarray(mu1, dtype=float)
         mu2 = self.mu2 if mu2 is None else np.asarray(mu2, dtype=float)
@@ -275,11 +316,13 @@ class WeightedPolarBarrier:
         grad_r = -(wa[..., None] * grad_a + wb[..., None] * grad_b)
         grad_phi = -wc * (self.abs_kappa / self.sigma3)
         gradient = np.concatenate((grad_r, grad_phi[..., None]), axis=-1)
-        phi = np.broadcast_to(np.asarray(phi, dtype=float), grad_phi.shape)
+        phi = np.asarray(phi, dtype=float)
+        if phi.shape != grad_phi.shape:
+            phi = np.broadcast_to(phi, grad_phi.shape)
         cos, sin = np.cos(phi), np.sin(phi)
         lie_v = grad_r[..., 0] * cos + grad_r[..., 1] * sin
         lie_w = l * (-grad_r[..., 0] * sin + grad_r[..., 1] * cos) + grad_phi
-        return BarrierState(self.abs_kappa - norm, gradient, np.stack((lie_v, lie_w), axis=-1))
+        return BarrierState(self.abs_kappa - norm, gradient, _stacked(lie_v, lie_w))
 
     def point(self, rx: float, ry: float, phi: float, l: float,  # noqa: E741
               phi_term: Optional[float] = None) -> PointState:

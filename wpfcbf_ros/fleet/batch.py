@@ -191,10 +191,13 @@ class FleetController:
         mu1 = np.broadcast_to(v.barrier.mu1 if mu1 is None else mu1, (n,))[ids]
         mu2 = np.broadcast_to(v.barrier.mu2 if mu2 is None else mu2, (n,))[ids]
         ra, pa = r[ids], phi[ids]
+        barrier = self.barrier
+        terms = barrier.polar_terms(ra[:, 0], ra[:, 1])     # once: heading, Upsilon, detours
+        grad_omega = barrier.omega_gradient_of(terms) if v.heading.mode == 'gradient' else None
         phi_term = np.full(n, 0.0)
-        phi_term[ids] = (self.barrier.outward_heading(ra[:, 0], ra[:, 1])
-                         if v.heading.mode == 'gradient' else v.heading.phi_term)
-        state = self.barrier.evaluate(ra[:, 0], ra[:, 1], pa, phi_term[ids], l, mu1, mu2)
+        phi_term[ids] = v.heading.phi_term if grad_omega is None else \
+            barrier.outward_heading_of(terms, grad_omega)
+        state = barrier.evaluate_of(terms, pa, phi_term[ids], l, mu1, mu2)
         lie = state.lie
         upsilon = state.value
         pairs, counts, close = self._neighbour_pairs(r, finite)
@@ -291,7 +294,7 @@ class FleetController:
         else:
             # the detours join the ladder's call; a robot whose detour fails goes down after
             d = np.flatnonzero(detour)
-            grad = self.barrier.omega_gradient(ra[d, 0], ra[d, 1])
+            grad = (barrier.omega_gradient_of(terms) if grad_omega is None else grad_omega)[d]
             self._choose_senses(detector, ids[d], grad)
             tracking = detour_problem(grad, pa[d], detector.sense[ids[d]], close[ids[d]],
                                       lie[d], b[d], *hard.stacked(d), v.deadlock, l)
