@@ -28,6 +28,7 @@ The feasible candidate of least norm is the optimum; none feasible means infeasi
 """
 
 import functools
+import itertools
 from typing import List, NamedTuple, Optional, Sequence, Tuple, Union
 
 import numpy as np
@@ -171,7 +172,7 @@ def min_norm_2d_by_row(g0: np.ndarray, g1: np.ndarray, h: np.ndarray,
     m, n = h.shape
     norms = np.hypot(g0, g1)
     live = norms > PARALLEL
-    infeasible = np.any(~live & (h > tol), axis=0)
+    infeasible = (~live & (h > tol)).any(axis=0)
     rows = _Rows(g0, g1, h, np.where(live, norms, 1.0), live & (h > tol * norms),
                  -tol * np.maximum(norms, 1.0))
     u = np.zeros((n, 2))
@@ -179,14 +180,16 @@ def min_norm_2d_by_row(g0: np.ndarray, g1: np.ndarray, h: np.ndarray,
     rest = np.flatnonzero(~solved & ~infeasible)
     if rest.size:
         _solve_singles(rest, rows, tol, u, solved)
-    rest = np.flatnonzero(~solved & ~infeasible)
+        rest = np.flatnonzero(~solved & ~infeasible)
     if rest.size and m > 2:
         _solve_worst_pairs(rest, rows, tol, u, solved)
-    rest = np.flatnonzero(~solved & ~infeasible)
+        rest = np.flatnonzero(~solved & ~infeasible)
     if rest.size and m > 2:
         i, j = _row_pairs(m)
         _solve_all_pairs(rest, i, j, rows, tol, u, solved)
-    _solve_exhaustive(np.flatnonzero(~solved & ~infeasible), rows, u, solved)
+        rest = np.flatnonzero(~solved & ~infeasible)
+    if rest.size:
+        _solve_exhaustive(rest, rows, u, solved)
     return u, solved
 
 
@@ -206,10 +209,12 @@ def _solve_singles(rest: np.ndarray, rows: _Rows, tol: float, u: np.ndarray,
     gn = own.scale[worst, r]
     factor = own.h[worst, r] / gn**2
     c0, c1 = own.g0[worst, r] * factor, own.g1[worst, r] * factor
-    ok = np.all(own.g0 * c0 + own.g1 * c1 - own.h >= own.margin, axis=0)
+    ok = (own.g0 * c0 + own.g1 * c1 - own.h >= own.margin).all(axis=0)
     u[rest[ok], 0], u[rest[ok], 1] = c0[ok], c1[ok]
     solved[rest[ok]] = True
     left = np.flatnonzero(~ok)
+    if not left.size:
+        return
     gn = gn[left]
     gap = gn * (ratio[worst[left], left] - ratio[:, left])
     near = own.violated[:, left] & (gap <= 2.0 * tol * np.maximum(gn, 1.0))
@@ -287,8 +292,12 @@ def _take_first(robot: np.ndarray, c0: np.ndarray, c1: np.ndarray, rows: _Rows, 
     the feasible candidate of least key (the first of them on a tie). ``u`` and ``solved`` are
     updated in place.
     """
+    if not robot.size:
+        return
     g0, g1, h, margin = (a[:, robot] for a in (rows.g0, rows.g1, rows.h, rows.margin))
     ok = np.flatnonzero((g0 * c0 + g1 * c1 - h >= margin).all(axis=0))
+    if not ok.size:
+        return
     if key is not None:
         ok = ok[np.lexsort((ok, key[ok]))]
     mine = robot[ok]
@@ -413,18 +422,18 @@ def min_norm_2d_joint(problems: Sequence[Problem],
     mostly per stage, not per robot, so that one call costs about what its largest set alone
     would.
     """
-    if len(problems) == 1 or not joins(sum(h.shape[1] for _, _, h in problems)):
+    sizes = [h.shape[1] for _, _, h in problems]
+    if len(problems) == 1 or not joins(sum(sizes)):
         return [min_norm_2d_by_row(*problem, tol) for problem in problems]
     rows = max(h.shape[0] for _, _, h in problems)
-    ends = np.cumsum([h.shape[1] for _, _, h in problems])
-    g0, g1 = np.zeros((rows, ends[-1])), np.zeros((rows, ends[-1]))
-    h = np.full((rows, ends[-1]), -1.0)
-    start = 0
-    for (a0, a1, ah), end in zip(problems, ends, strict=True):
-        g0[:len(ah), start:end], g1[:len(ah), start:end], h[:len(ah), start:end] = a0, a1, ah
-        start = end
+    starts = list(itertools.accumulate(sizes, initial=0))
+    g0, g1 = np.zeros((rows, starts[-1])), np.zeros((rows, starts[-1]))
+    h = np.full((rows, starts[-1]), -1.0)
+    spans = [slice(start, end) for start, end in itertools.pairwise(starts)]
+    for (a0, a1, ah), span in zip(problems, spans, strict=True):
+        g0[:len(ah), span], g1[:len(ah), span], h[:len(ah), span] = a0, a1, ah
     u, ok = min_norm_2d_by_row(g0, g1, h, tol)
-    return list(zip(np.split(u, ends[:-1]), np.split(ok, ends[:-1]), strict=True))
+    return [(u[span], ok[span]) for span in spans]
 
 
 def min_tracking_soft_2d_batch(a: np.ndarray, b: np.ndarray, weight: Union[float, np.ndarray],
