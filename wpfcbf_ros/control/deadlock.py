@@ -97,14 +97,16 @@ class StallDetector:
         self.best = np.where(improved, upsilon, self.best)
         self.since = np.where(improved, 0, self.since + 1)
         stalled = (upsilon < -self.progress) & blocked & (self.since >= self.window)
-        state = np.where(stalled, StallState.STALLED, StallState.NONE)
-        self.started = np.zeros_like(stalled)
-        if self.resolution:
+        # int(): numpy takes an IntEnum member several times slower than an int
+        state = np.where(stalled, int(StallState.STALLED), int(StallState.NONE))
+        if not self.resolution:
+            self.started = np.zeros_like(stalled)
+        else:
             start = stalled & (self.detour_left == 0)
             self.started = start
             self.detour_left = np.where(start, self.detour_steps, self.detour_left)
             detouring = self.detour_left > 0
-            state = np.where(detouring, StallState.DETOUR, state)
+            state = np.where(detouring, int(StallState.DETOUR), state)
             self.detour_left = np.maximum(self.detour_left - 1, 0)
             ended = detouring & (self.detour_left == 0)
             # a fresh window after each detour

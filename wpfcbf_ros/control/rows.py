@@ -375,6 +375,11 @@ class QpRows(NamedTuple):
         """Return every row but those of ``kind``, which must take the same rows in every robot."""
         return self._rows(~self._slots(kind))
 
+    def split(self, kind: RowKind) -> Tuple['QpRows', 'QpRows']:
+        """Return :meth:`only` and :meth:`without` of ``kind``, its rows found once."""
+        slots = self._slots(kind)
+        return self._rows(slots), self._rows(~slots)
+
     def _slots(self, kind: RowKind) -> np.ndarray:
         """
         Return which rows are of ``kind`` (m,), the same in every robot.
@@ -383,7 +388,7 @@ class QpRows(NamedTuple):
         """
         mine = self.kind == int(kind)
         slots = mine.all(axis=1)
-        if np.any(mine[~slots]):
+        if mine[~slots].any():
             raise ValueError(f'rows of kind {kind.name} are not in the same rows of every robot')
         return slots
 
@@ -514,7 +519,7 @@ class RowBuilder:
         m = 1 + width + len(act.h)
         g0, g1 = np.zeros((m, k)), np.zeros((m, k))
         h = np.full((m, k), PAD)
-        kind = np.full((m, k), RowKind.PADDING, dtype=np.int8)
+        kind = np.full((m, k), int(RowKind.PADDING), dtype=np.int8)
         g0[0], g1[0], h[0], kind[0] = lie[:, 0], lie[:, 1], b, RowKind.FCBF
         g0[slot, owner], g1[slot, owner], h[slot, owner] = safety
         kind[slot, owner] = RowKind.SAFETY

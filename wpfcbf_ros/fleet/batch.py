@@ -184,12 +184,13 @@ class FleetController:
         phi = poses[:, 2]
         finite = np.isfinite(poses).all(axis=1)
         cos_phi, sin_phi = np.cos(phi), np.sin(phi)
-        r = poses[:, :2] + l * np.stack((cos_phi, sin_phi), axis=-1)
+        r = np.empty((n, 2))
+        r[:, 0], r[:, 1] = poses[:, 0] + l * cos_phi, poses[:, 1] + l * sin_phi
         r[~finite] = 0.0
         active = finite & self.barrier.is_defined(r[:, 0], r[:, 1])
         ids = np.flatnonzero(active)
-        mu1 = np.broadcast_to(v.barrier.mu1 if mu1 is None else mu1, (n,))[ids]
-        mu2 = np.broadcast_to(v.barrier.mu2 if mu2 is None else mu2, (n,))[ids]
+        mu1 = _of_robots(v.barrier.mu1 if mu1 is None else mu1, n, ids)
+        mu2 = _of_robots(v.barrier.mu2 if mu2 is None else mu2, n, ids)
         ra, pa = r[ids], phi[ids]
         barrier = self.barrier
         terms = barrier.polar_terms(ra[:, 0], ra[:, 1])     # once: heading, Upsilon, detours
@@ -211,25 +212,27 @@ class FleetController:
                                                     lie, upsilon, ra, cos_phi, sin_phi, ids)
             return _fleet_result(n, ids, u, status, upsilon, lie, slack, phi_term, counts,
                                  np.zeros(n, dtype=np.int8), active)
-        b = rows.only(RowKind.FCBF).h[0]
-        hard = rows.without(RowKind.FCBF)
+        fcbf, hard = rows.split(RowKind.FCBF)
+        b = fcbf.h[0]
         detector = self._detector
         if detector is None or len(detector.best) != n:
             detector = self._detector = StallDetector(n, v.deadlock, v.rate_hz)
         full_upsilon = np.zeros(n)
         full_upsilon[ids] = upsilon
-        held = np.zeros(n, dtype=bool) if hold is None or self.entry is None else \
-            np.asarray(hold[0], dtype=bool)
-        deadlock = detector.update(full_upsilon, close & ~held).astype(np.int8)
-        detector.restart(held)       # a fresh window from admission on
-        deadlock[held] = StallState.HOLD
+        held = None if hold is None or self.entry is None else np.asarray(hold[0], dtype=bool)
+        deadlock = detector.update(full_upsilon,
+                                   close if held is None else close & ~held).astype(np.int8)
+        if held is not None:
+            detector.restart(held)       # a fresh window from admission on
+            deadlock[held] = StallState.HOLD
         deadlock[~active] = StallState.NONE
-        detour = deadlock[ids] == StallState.DETOUR
+        # int(): numpy compares with, and fills from, an IntEnum member several times slower
+        detour = deadlock[ids] == int(StallState.DETOUR)
         u = np.zeros((len(ids), 2))
         ok = np.zeros(len(ids), dtype=bool)
-        status = np.full(len(ids), QpStatus.STOPPED, dtype=np.int8)
+        status = np.full(len(ids), int(QpStatus.STOPPED), dtype=np.int8)
         slack = np.zeros(len(ids))
-        if held[ids].any():
+        if held is not None and held[ids].any():
             assert hold is not None and self.entry is not None, 'robots are held only then'
             k = np.flatnonzero(held[ids])
             uk, okk, sk = hold_commands(self.entry, ra[k], pa[k], np.asarray(hold[1])[ids[k]],
@@ -302,8 +305,8 @@ class FleetController:
             hit = d[okd]
             u[hit], ok[hit] = ud[okd], True
             slack[hit] = row_slack(lie[hit], b[hit], u[hit])
-            status[hit] = np.where(slack[hit] > ROW_TOLERANCE, QpStatus.FCBF_RELAXED,
-                                   QpStatus.OPTIMAL)
+            status[hit] = np.where(slack[hit] > ROW_TOLERANCE, int(QpStatus.FCBF_RELAXED),
+                                   int(QpStatus.OPTIMAL))
             if not okd.all():
                 failed = np.zeros(len(ids), dtype=bool)
                 failed[d[~okd]] = True
@@ -325,12 +328,11 @@ class FleetController:
         k = len(ids)
         shifted = rows.h - (rows.g0 * nominal[:, 0] + rows.g1 * nominal[:, 1])
         w, ok = min_norm_2d_by_row(rows.g0, rows.g1, shifted)
-        status = np.where(ok, QpStatus.OPTIMAL, QpStatus.STOPPED).astype(np.int8)
+        status = np.where(ok, int(QpStatus.OPTIMAL), int(QpStatus.STOPPED)).astype(np.int8)
         slack = np.zeros(k)
         rest = np.flatnonzero(~ok)
         if keep and rest.size:
-            fcbf = rows.only(RowKind.FCBF)
-            hard = rows.without(RowKind.FCBF)
+            fcbf, hard = rows.split(RowKind.FCBF)
             b = fcbf.h[0, rest] - np.einsum('nd,nd->n', lie[rest], nominal[rest])
             hard_h = hard.h[:, rest] - (hard.g0[:, rest] * nominal[rest, 0]
                                         + hard.g1[:, rest] * nominal[rest, 1])
@@ -353,7 +355,7 @@ class FleetController:
                                  <= ACTIVE_TOLERANCE * norms)
         active = np.stack([(tight & (rows.kind == int(kind))).sum(axis=0) for kind in FAMILIES],
                           axis=-1)
-        active[status == QpStatus.STOPPED] = 0
+        active[status == int(QpStatus.STOPPED)] = 0
         return u, status, slack, active
 
     def _choose_senses(self, detector: StallDetector, robots: np.ndarray,
@@ -428,7 +430,7 @@ def _fleet_result(n: int, ids: np.ndarray, u: np.ndarray, status: np.ndarray,
     """Return the answers of robots ``ids`` of n as a :class:`FleetResult` (the others stopped)."""
     out_u = np.zeros((n, 2))
     out_u[ids] = u
-    out_status = np.full(n, QpStatus.STOPPED, dtype=np.int8)
+    out_status = np.full(n, int(QpStatus.STOPPED), dtype=np.int8)
     out_status[ids] = status
     full = {name: np.zeros(n) for name in ('upsilon', 'lie', 'slack')}
     full['upsilon'][ids] = upsilon
@@ -440,6 +442,12 @@ def _fleet_result(n: int, ids: np.ndarray, u: np.ndarray, status: np.ndarray,
         out_active[ids] = active
     return FleetResult(out_u[:, 0], out_u[:, 1], out_status, full['upsilon'], full['lie'],
                        full['slack'], phi_term, counts, deadlock, out_active)
+
+
+def _of_robots(values: Any, n: int, ids: np.ndarray) -> np.ndarray:
+    """Return the values of robots ``ids`` of n from ``values``, one number or one per robot."""
+    values = np.asarray(values)
+    return values[ids] if values.shape == (n,) else np.broadcast_to(values, (n,))[ids]
 
 
 def _owned_by(pairs: Pairs, ids: np.ndarray, n: int) -> Pairs:
