@@ -220,6 +220,8 @@ def _solve_singles(rest: np.ndarray, rows: _Rows, tol: float, u: np.ndarray,
     near = own.violated[:, left] & (gap <= 2.0 * tol * np.maximum(gn, 1.0))
     near[worst[left], np.arange(left.size)] = False            # tried just above
     row, robot = np.nonzero(near)
+    if not row.size:
+        return
     robot = left[robot]
     factor = own.h[row, robot] / own.scale[row, robot] ** 2
     _take_first(rest[robot], own.g0[row, robot] * factor, own.g1[row, robot] * factor, rows,

@@ -458,8 +458,8 @@ class RowBuilder:
         b = fcbf_bound(upsilon, *self._fcbf)
         dx, dy, squared, distance, owner = pairs
         assert owner is not None, 'the pairs of k robots name their owners'
-        if leave_out_implied:
-            near = np.flatnonzero(squared <= self.implied_beyond**2)
+        near = np.flatnonzero(squared <= self.implied_beyond**2) if leave_out_implied else None
+        if near is not None and near.size < len(squared):
             owner, dx, dy, squared = owner[near], dx[near], dy[near], squared[near]
             if isinstance(distance, np.ndarray) and distance.ndim:
                 distance = distance[near]

@@ -184,7 +184,9 @@ class WeightedPolarBarrier:
 
     def is_defined(self, rx: ArrayLike, ry: ArrayLike) -> np.ndarray:
         """Boolean mask: finite input and away from the polar centre."""
-        rx, ry = np.broadcast_arrays(np.asarray(rx, dtype=float), np.asarray(ry, dtype=float))
+        rx, ry = np.asarray(rx, dtype=float), np.asarray(ry, dtype=float)
+        if rx.shape != ry.shape:
+            rx, ry = np.broadcast_arrays(rx, ry)
         k = self.kappa
         with np.errstate(invalid='ignore', over='ignore'):
             radius = np.hypot(k * rx, k * ry + 1.0)

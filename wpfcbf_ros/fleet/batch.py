@@ -428,6 +428,9 @@ def _fleet_result(n: int, ids: np.ndarray, u: np.ndarray, status: np.ndarray,
                   counts: np.ndarray, deadlock: np.ndarray,
                   active: Optional[np.ndarray] = None) -> FleetResult:
     """Return the answers of robots ``ids`` of n as a :class:`FleetResult` (the others stopped)."""
+    if len(ids) == n:                    # every robot's answer is in place already
+        return FleetResult(u[:, 0], u[:, 1], status, upsilon, np.hypot(lie[:, 0], lie[:, 1]),
+                           slack, phi_term, counts, deadlock, active)
     out_u = np.zeros((n, 2))
     out_u[ids] = u
     out_status = np.full(n, int(QpStatus.STOPPED), dtype=np.int8)
