@@ -171,8 +171,8 @@ def _spin(executor: Executor, seconds: float, done: Callable[[], bool] = lambda:
 
     One executor for the whole run, which waits once for every message ready together (rclpy's
     ``spin_once`` function rebuilds the wait set for each): the probe's own receiving takes
-    less of the cores the fleet runs on. Not the EventsExecutor, which cannot call a
-    callback with the message info, and the probe needs its timestamps.
+    less of the cores the fleet runs on. Not the EventsExecutor: in Jazzy's rclpy it fails on
+    a callback that takes the message info, whose timestamps the probe needs.
     """
     now = time.monotonic()
     end, checked = now + seconds, now
