@@ -180,14 +180,14 @@ def min_norm_2d_by_row(g0: np.ndarray, g1: np.ndarray, h: np.ndarray,
     rest = np.flatnonzero(~solved & ~infeasible)
     if rest.size:
         _solve_singles(rest, rows, tol, u, solved)
-        rest = np.flatnonzero(~solved & ~infeasible)
+        rest = rest[~solved[rest]]                 # a stage solves robots of rest only
     if rest.size and m > 2:
         _solve_worst_pairs(rest, rows, tol, u, solved)
-        rest = np.flatnonzero(~solved & ~infeasible)
+        rest = rest[~solved[rest]]
     if rest.size and m > 2:
         i, j = _row_pairs(m)
         _solve_all_pairs(rest, i, j, rows, tol, u, solved)
-        rest = np.flatnonzero(~solved & ~infeasible)
+        rest = rest[~solved[rest]]
     if rest.size:
         _solve_exhaustive(rest, rows, u, solved)
     return u, solved

@@ -520,14 +520,14 @@ class RowBuilder:
         g0, g1 = np.zeros((m, k)), np.zeros((m, k))
         h = np.full((m, k), PAD)
         kind = np.full((m, k), int(RowKind.PADDING), dtype=np.int8)
-        g0[0], g1[0], h[0], kind[0] = lie[:, 0], lie[:, 1], b, RowKind.FCBF
+        g0[0], g1[0], h[0], kind[0] = lie[:, 0], lie[:, 1], b, int(RowKind.FCBF)
         g0[slot, owner], g1[slot, owner], h[slot, owner] = safety
-        kind[slot, owner] = RowKind.SAFETY
+        kind[slot, owner] = int(RowKind.SAFETY)
         if walls is not None:
             for full, part in zip((g0, g1, h), walls, strict=True):
                 full[wall_slot, robot] = part[row, robot]
-            kind[wall_slot, robot] = RowKind.WALL
+            kind[wall_slot, robot] = int(RowKind.WALL)
         tail = slice(1 + width, m)
         g0[tail], g1[tail], h[tail] = (a[:, None] for a in (act.g[:, 0], act.g[:, 1], act.h))
-        kind[tail] = RowKind.ACTUATOR
+        kind[tail] = int(RowKind.ACTUATOR)
         return QpRows(g0, g1, h, kind)
