@@ -179,28 +179,36 @@ def min_norm_2d_by_row(g0: np.ndarray, g1: np.ndarray, h: np.ndarray,
     solved = ~rows.violated.any(axis=0) & ~infeasible
     rest = np.flatnonzero(~solved & ~infeasible)
     if rest.size:
-        _solve_singles(rest, rows, tol, u, solved)
-        rest = rest[~solved[rest]]                 # a stage solves robots of rest only
+        worst = _solve_singles(rest, rows, tol, u, solved)
+        rest, worst = _unsolved(rest, worst, solved)
     if rest.size and m > 2:
-        _solve_worst_pairs(rest, rows, tol, u, solved)
-        rest = rest[~solved[rest]]
+        _solve_worst_pairs(rest, worst, rows, tol, u, solved)
+        rest, worst = _unsolved(rest, worst, solved)
     if rest.size and m > 2:
         i, j = _row_pairs(m)
-        _solve_all_pairs(rest, i, j, rows, tol, u, solved)
+        _solve_all_pairs(rest, worst, i, j, rows, tol, u, solved)
         rest = rest[~solved[rest]]
     if rest.size:
         _solve_exhaustive(rest, rows, u, solved)
     return u, solved
 
 
+def _unsolved(rest: np.ndarray, worst: np.ndarray,
+              solved: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
+    """Return the robots of ``rest`` still unsolved and their most violated rows ``worst``."""
+    left = ~solved[rest]                       # a stage solves robots of rest only
+    return rest[left], worst[left]
+
+
 def _solve_singles(rest: np.ndarray, rows: _Rows, tol: float, u: np.ndarray,
-                   solved: np.ndarray) -> None:
+                   solved: np.ndarray) -> np.ndarray:
     """
     Projections of 0 onto single rows of robots ``rest``; ``u`` and ``solved`` in place.
 
     First onto each robot's most violated row: a feasible one is the optimum. The projection
     onto row k has norm ratio_k, so it breaks the worst row w by at least
     ``|g_w| (ratio_w - ratio_k)``: only rows within the tolerance of w are tried next.
+    Returns each robot's most violated row (the first of them on a tie), for the later stages.
     """
     own = rows.subset(rest)
     ratio = np.where(own.violated, own.h / own.scale, -np.inf)
@@ -214,24 +222,26 @@ def _solve_singles(rest: np.ndarray, rows: _Rows, tol: float, u: np.ndarray,
     solved[rest[ok]] = True
     left = np.flatnonzero(~ok)
     if not left.size:
-        return
+        return worst
     gn = gn[left]
     gap = gn * (ratio[worst[left], left] - ratio[:, left])
     near = own.violated[:, left] & (gap <= 2.0 * tol * np.maximum(gn, 1.0))
     near[worst[left], np.arange(left.size)] = False            # tried just above
     row, robot = np.nonzero(near)
-    if not row.size:
-        return
-    robot = left[robot]
-    factor = own.h[row, robot] / own.scale[row, robot] ** 2
-    _take_first(rest[robot], own.g0[row, robot] * factor, own.g1[row, robot] * factor, rows,
-                u, solved)
+    if row.size:
+        robot = left[robot]
+        factor = own.h[row, robot] / own.scale[row, robot] ** 2
+        _take_first(rest[robot], own.g0[row, robot] * factor, own.g1[row, robot] * factor,
+                    rows, u, solved)
+    return worst
 
 
-def _solve_worst_pairs(rest: np.ndarray, rows: _Rows, tol: float, u: np.ndarray,
-                       solved: np.ndarray) -> None:
+def _solve_worst_pairs(rest: np.ndarray, worst: np.ndarray, rows: _Rows, tol: float,
+                       u: np.ndarray, solved: np.ndarray) -> None:
     """
     Pairs of each robot's two most violated rows with every row; the first feasible one.
+
+    ``worst`` (r,) is the most violated row of each robot of ``rest``.
 
     The candidates are in the order of the robot's first, then second most violated row, each
     with rows 0 to m - 1; only pairs whose first row is violated at 0 are candidates.
@@ -240,25 +250,29 @@ def _solve_worst_pairs(rest: np.ndarray, rows: _Rows, tol: float, u: np.ndarray,
     order = np.argsort(np.where(own.violated, -own.h / own.scale, np.inf), axis=0)[:2]
     r = np.arange(rest.size)
     first = tuple(a[order, r][:, None] for a in own)               # (2, 1, r)
-    robot, c0, c1 = _pair_candidates(first, own, first[4], _worst_row(own), tol)
+    robot, c0, c1 = _pair_candidates(first, own, first[4], _worst_row(own, worst), tol)
     _take_first(rest[robot], c0, c1, rows, u, solved)
 
 
-def _solve_all_pairs(rest: np.ndarray, i: np.ndarray, j: np.ndarray, rows: _Rows, tol: float,
-                     u: np.ndarray, solved: np.ndarray) -> None:
-    """Pairs ``i``, ``j`` (P,) of every robot ``rest``, one row violated; the least norm one."""
+def _solve_all_pairs(rest: np.ndarray, worst: np.ndarray, i: np.ndarray, j: np.ndarray,
+                     rows: _Rows, tol: float, u: np.ndarray, solved: np.ndarray) -> None:
+    """
+    Pairs ``i``, ``j`` (P,) of every robot ``rest``, one row violated; the least norm one.
+
+    ``worst`` (r,) is the most violated row of each robot of ``rest``.
+    """
     own = rows.subset(rest)
     first = tuple(a[i] for a in own)
     other = tuple(a[j] for a in own)
-    robot, c0, c1 = _pair_candidates(first, other, first[4] | other[4], _worst_row(own), tol)
+    robot, c0, c1 = _pair_candidates(first, other, first[4] | other[4], _worst_row(own, worst),
+                                     tol)
     _take_first(rest[robot], c0, c1, rows, u, solved, key=c0 * c0 + c1 * c1)
 
 
-def _worst_row(own: _Rows) -> Tuple[np.ndarray, ...]:
-    """Return g0, g1, h and the margin (r,) of each robot's most violated row."""
-    w = np.argmax(np.where(own.violated, own.h / own.scale, -np.inf), axis=0)
-    r = np.arange(len(w))
-    return tuple(a[w, r] for a in (own.g0, own.g1, own.h, own.margin))
+def _worst_row(own: _Rows, worst: np.ndarray) -> Tuple[np.ndarray, ...]:
+    """Return g0, g1, h and the margin (r,) of each robot's most violated row ``worst`` (r,)."""
+    r = np.arange(len(worst))
+    return tuple(a[worst, r] for a in (own.g0, own.g1, own.h, own.margin))
 
 
 def _pair_candidates(first: Tuple[np.ndarray, ...], other: Tuple[np.ndarray, ...],
