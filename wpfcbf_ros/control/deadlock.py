@@ -52,6 +52,7 @@ import numpy as np
 from wpfcbf_ros.constants import StallState
 from wpfcbf_ros.control.exact2d import SoftTracking
 from wpfcbf_ros.control.ladder import row_slack
+from wpfcbf_ros.core.barrier import stacked_pair
 from wpfcbf_ros.params.views import ControllerDeadlock
 
 __all__ = ['INTO_BLOCKER', 'StallDetector', 'activation_reach', 'choose_senses',
@@ -155,7 +156,7 @@ def detour_direction(grad_omega: np.ndarray, sense: np.ndarray,
     nx, ny = grad_omega[..., 0] / norm, grad_omega[..., 1] / norm
     dx, dy = -sense * ny + outward * nx, sense * nx + outward * ny
     size = np.hypot(dx, dy)
-    return np.stack((dx / size, dy / size), axis=-1)
+    return stacked_pair(dx / size, dy / size)
 
 
 def detour_velocity(direction: np.ndarray, phi: np.ndarray, l: float,  # noqa: E741
@@ -167,7 +168,7 @@ def detour_velocity(direction: np.ndarray, phi: np.ndarray, l: float,  # noqa: E
     """
     dx, dy = direction[..., 0], direction[..., 1]
     c, s = np.cos(phi), np.sin(phi)
-    return speed * np.stack((dx * c + dy * s, (dy * c - dx * s) / l), axis=-1)
+    return speed * stacked_pair(dx * c + dy * s, (dy * c - dx * s) / l)
 
 
 #: A sense whose direction has ``d . away`` below this for a blocker leads into it.

@@ -47,6 +47,7 @@ from typing import Dict, NamedTuple, Optional, Sequence, Tuple, Union
 import numpy as np
 
 from wpfcbf_ros.constants import ACTUATOR_MARGIN, IMPLIED_MARGIN
+from wpfcbf_ros.core.barrier import stacked_pair
 from wpfcbf_ros.params.views import Actuator, Arena, ControllerSafety, Fcbf
 
 __all__ = ['ACTIVE_TOLERANCE', 'FAMILIES', 'PAD', 'TWO_SIDED', 'WALL_NORMALS', 'ActuatorLimits',
@@ -402,7 +403,7 @@ class QpRows(NamedTuple):
 
     def stacked(self, robots: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
         """Return the rows of ``robots`` as ``g`` (len(robots), m, 2) and ``h`` (len, m)."""
-        return (np.stack((self.g0[:, robots].T, self.g1[:, robots].T), axis=-1),
+        return (stacked_pair(self.g0[:, robots].T, self.g1[:, robots].T),
                 self.h[:, robots].T)
 
 

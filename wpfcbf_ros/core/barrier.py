@@ -30,7 +30,7 @@ from numpy.typing import ArrayLike
 from wpfcbf_ros.core.angles import wrap_angle
 from wpfcbf_ros.errors import BarrierDomainError, ParameterError
 
-__all__ = ['BarrierState', 'PointState', 'PolarTerms', 'WeightedPolarBarrier',
+__all__ = ['BarrierState', 'PointState', 'PolarTerms', 'WeightedPolarBarrier', 'stacked_pair',
            'virtual_point']
 
 #: Below this polar radius R_G the barrier is reported undefined (the polar centre).
@@ -97,8 +97,8 @@ class PointState(NamedTuple):
 _UNDEFINED = PointState(False, 0.0, 0.0, 0.0, 0.0)
 
 
-def _stacked(x: np.ndarray, y: np.ndarray) -> np.ndarray:
-    """Return ``np.stack((x, y), axis=-1)`` of two arrays of one shape, without its overhead."""
+def stacked_pair(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """Return ``np.stack((x, y), axis=-1)`` of float arrays of one shape, without its overhead."""
     out = np.empty((*np.shape(x), 2))
     out[..., 0], out[..., 1] = x, y
     return out
@@ -218,9 +218,9 @@ class WeightedPolarBarrier:
         a = (radius - 1.0) / self.sigma2
         b = wrap_angle(theta - self.theta0) / self.sigma1
         # grad R_G = kappa Gamma / R_G ; grad theta_G = kappa (-Gamma_y, Gamma_x) / R_G^2
-        grad_a = _stacked(k * gx, k * gy)
+        grad_a = stacked_pair(k * gx, k * gy)
         grad_a /= (self.sigma2 * radius)[..., None]
-        grad_b = _stacked(-k * gy, k * gx)
+        grad_b = stacked_pair(-k * gy, k * gx)
         grad_b /= (self.sigma1 * radius**2)[..., None]
         return PolarTerms(a, b, grad_a, grad_b)
 
@@ -324,7 +324,7 @@ class WeightedPolarBarrier:
         cos, sin = np.cos(phi), np.sin(phi)
         lie_v = grad_r[..., 0] * cos + grad_r[..., 1] * sin
         lie_w = l * (-grad_r[..., 0] * sin + grad_r[..., 1] * cos) + grad_phi
-        return BarrierState(self.abs_kappa - norm, gradient, _stacked(lie_v, lie_w))
+        return BarrierState(self.abs_kappa - norm, gradient, stacked_pair(lie_v, lie_w))
 
     def point(self, rx: float, ry: float, phi: float, l: float,  # noqa: E741
               phi_term: Optional[float] = None) -> PointState:
