@@ -69,7 +69,7 @@ def min_norm_2d(g: np.ndarray, h: np.ndarray,
         if (h[~live] > tol).any():
             return None
         g, h, norms = g[live], h[live], norms[live]
-    violated = np.flatnonzero(h > tol * norms)
+    violated = (h > tol * norms).nonzero()[0]
     if violated.size == 0:
         return np.zeros(2)
     margin = -tol * np.maximum(norms, 1.0)
@@ -177,7 +177,7 @@ def min_norm_2d_by_row(g0: np.ndarray, g1: np.ndarray, h: np.ndarray,
                  -tol * np.maximum(norms, 1.0))
     u = np.zeros((n, 2))
     solved = ~rows.violated.any(axis=0) & ~infeasible
-    rest = np.flatnonzero(~solved & ~infeasible)
+    rest = (~solved & ~infeasible).nonzero()[0]
     if rest.size:
         worst = _solve_singles(rest, rows, tol, u, solved)
         rest, worst = _unsolved(rest, worst, solved)
@@ -212,7 +212,7 @@ def _solve_singles(rest: np.ndarray, rows: _Rows, tol: float, u: np.ndarray,
     """
     own = rows.subset(rest)
     ratio = np.where(own.violated, own.h / own.scale, -np.inf)
-    worst = np.argmax(ratio, axis=0)
+    worst = ratio.argmax(axis=0)
     r = np.arange(rest.size)
     gn = own.scale[worst, r]
     factor = own.h[worst, r] / gn**2
@@ -220,14 +220,14 @@ def _solve_singles(rest: np.ndarray, rows: _Rows, tol: float, u: np.ndarray,
     ok = (own.g0 * c0 + own.g1 * c1 - own.h >= own.margin).all(axis=0)
     u[rest[ok], 0], u[rest[ok], 1] = c0[ok], c1[ok]
     solved[rest[ok]] = True
-    left = np.flatnonzero(~ok)
+    left = (~ok).nonzero()[0]
     if not left.size:
         return worst
     gn = gn[left]
     gap = gn * (ratio[worst[left], left] - ratio[:, left])
     near = own.violated[:, left] & (gap <= 2.0 * tol * np.maximum(gn, 1.0))
     near[worst[left], np.arange(left.size)] = False            # tried just above
-    row, robot = np.nonzero(near)
+    row, robot = near.nonzero()
     if row.size:
         robot = left[robot]
         factor = own.h[row, robot] / own.scale[row, robot] ** 2
@@ -247,7 +247,7 @@ def _solve_worst_pairs(rest: np.ndarray, worst: np.ndarray, rows: _Rows, tol: fl
     with rows 0 to m - 1; only pairs whose first row is violated at 0 are candidates.
     """
     own = rows.subset(rest)
-    order = np.argsort(np.where(own.violated, -own.h / own.scale, np.inf), axis=0)[:2]
+    order = np.where(own.violated, -own.h / own.scale, np.inf).argsort(axis=0)[:2]
     r = np.arange(rest.size)
     first = tuple(a[order, r][:, None] for a in own)               # (2, 1, r)
     robot, c0, c1 = _pair_candidates(first, own, first[4], _worst_row(own, worst), tol)
@@ -296,7 +296,7 @@ def _pair_candidates(first: Tuple[np.ndarray, ...], other: Tuple[np.ndarray, ...
     gw0, gw1, hw, mw = worst
     holds = c0 * gw0 + c1 * gw1 - hw >= mw
     keep = valid & (lam_i >= -tol) & (lam_j >= -tol) & holds
-    return np.nonzero(keep)[-1], c0[keep], c1[keep]
+    return keep.nonzero()[-1], c0[keep], c1[keep]
 
 
 def _take_first(robot: np.ndarray, c0: np.ndarray, c1: np.ndarray, rows: _Rows, u: np.ndarray,
@@ -311,7 +311,7 @@ def _take_first(robot: np.ndarray, c0: np.ndarray, c1: np.ndarray, rows: _Rows, 
     if not robot.size:
         return
     g0, g1, h, margin = (a[:, robot] for a in (rows.g0, rows.g1, rows.h, rows.margin))
-    ok = np.flatnonzero((g0 * c0 + g1 * c1 - h >= margin).all(axis=0))
+    ok = (g0 * c0 + g1 * c1 - h >= margin).all(axis=0).nonzero()[0]
     if not ok.size:
         return
     if key is not None:

@@ -395,7 +395,7 @@ class QpRows(NamedTuple):
 
     def _rows(self, keep: np.ndarray) -> 'QpRows':
         """Return the rows where ``keep`` (m,); a view when they are consecutive."""
-        index = np.flatnonzero(keep)
+        index = keep.nonzero()[0]
         rows: Union[slice, np.ndarray] = index
         if index.size and index[-1] - index[0] == index.size - 1:
             rows = slice(index[0], index[-1] + 1)
@@ -459,7 +459,7 @@ class RowBuilder:
         b = fcbf_bound(upsilon, *self._fcbf)
         dx, dy, squared, distance, owner = pairs
         assert owner is not None, 'the pairs of k robots name their owners'
-        near = np.flatnonzero(squared <= self.implied_beyond**2) if leave_out_implied else None
+        near = (squared <= self.implied_beyond**2).nonzero()[0] if leave_out_implied else None
         if near is not None and near.size < len(squared):
             owner, dx, dy, squared = owner[near], dx[near], dy[near], squared[near]
             if isinstance(distance, np.ndarray) and distance.ndim:
@@ -513,7 +513,7 @@ class RowBuilder:
                                                      per_robot)
         if walls is not None:
             wall_keep = np.ones((4, k), dtype=bool) if wall_keep is None else wall_keep
-            row, robot = np.nonzero(wall_keep)
+            row, robot = wall_keep.nonzero()
             wall_slot = 1 + per_robot[robot] + np.cumsum(wall_keep, axis=0)[row, robot] - 1
             per_robot = per_robot + wall_keep.sum(axis=0)
         width = int(per_robot.max(initial=0))

@@ -133,7 +133,7 @@ class FleetController:
         """
         safety = self.view.safety
         n = len(r)
-        index = np.flatnonzero(finite)
+        index = finite.nonzero()[0]
         pairs = self._kd_tree(r[index]).query_pairs(safety.neighbour_radius, output_type='ndarray')
         i, j = index[pairs[:, 0]], index[pairs[:, 1]]
         x, y = r[:, 0], r[:, 1]
@@ -142,9 +142,9 @@ class FleetController:
         self._all_pairs = (i, j, dx, dy, squared)
         counts = np.bincount(i, minlength=n) + np.bincount(j, minlength=n)
         reach = self._reach
-        cut = np.flatnonzero(squared <= max(self._builder.implied_beyond, reach) ** 2)
+        cut = (squared <= max(self._builder.implied_beyond, reach) ** 2).nonzero()[0]
         src = np.concatenate((i[cut], j[cut]))
-        order = np.argsort(src.astype(np.min_scalar_type(n)), kind='stable')
+        order = src.astype(np.min_scalar_type(n)).argsort(kind='stable')
         src = src[order]
         dx = np.concatenate((dx[cut], -dx[cut]))[order]
         dy = np.concatenate((dy[cut], -dy[cut]))[order]
@@ -156,7 +156,7 @@ class FleetController:
     def _robot_pairs(self, robot: int) -> Pairs:
         """Return one robot's pairs with every neighbour within ``safety.neighbour_radius``."""
         i, j, dx, dy, squared = self._all_pairs
-        first, second = np.flatnonzero(i == robot), np.flatnonzero(j == robot)
+        first, second = (i == robot).nonzero()[0], (j == robot).nonzero()[0]
         return Pairs(np.concatenate((dx[first], -dx[second])),
                      np.concatenate((dy[first], -dy[second])),
                      np.concatenate((squared[first], squared[second])),
@@ -188,7 +188,7 @@ class FleetController:
         r[:, 0], r[:, 1] = poses[:, 0] + l * cos_phi, poses[:, 1] + l * sin_phi
         r[~finite] = 0.0
         active = finite & self.barrier.is_defined(r[:, 0], r[:, 1])
-        ids = np.flatnonzero(active)
+        ids = active.nonzero()[0]
         mu1 = _of_robots(v.barrier.mu1 if mu1 is None else mu1, n, ids)
         mu2 = _of_robots(v.barrier.mu2 if mu2 is None else mu2, n, ids)
         ra, pa = r[ids], phi[ids]
@@ -234,7 +234,7 @@ class FleetController:
         slack = np.zeros(len(ids))
         if held is not None and held[ids].any():
             assert hold is not None and self.entry is not None, 'robots are held only then'
-            k = np.flatnonzero(held[ids])
+            k = held[ids].nonzero()[0]
             uk, okk, sk = hold_commands(self.entry, ra[k], pa[k], np.asarray(hold[1])[ids[k]],
                                         np.asarray(hold[2])[ids[k]], close[ids[k]],
                                         *hard.stacked(k), v.admission, v.deadlock.outward,
@@ -264,11 +264,11 @@ class FleetController:
             call solves its rungs; guessing more makes the call a little dearer and a second
             call (about as dear as the first) rarer.
             """
-            maybe = np.flatnonzero(todo & possible)
+            maybe = (todo & possible).nonzero()[0]
             joined = maybe.size + sum(h.shape[1] for _, _, h in extra)
-            guess = np.flatnonzero(todo & crowded)
+            guess = (todo & crowded).nonzero()[0]
             if not joins(joined + guess.size):
-                guess = np.flatnonzero(todo & likely)
+                guess = (todo & likely).nonzero()[0]
                 if not joins(joined + guess.size):
                     guess = guess[:0]
             relaxed = _RelaxedRung(lie, b, hard, guess)
@@ -276,7 +276,7 @@ class FleetController:
                                           rows.h[:, maybe]), *relaxed.rows(), *extra])
             u[maybe], ok[maybe] = answers[0]
             status[maybe[ok[maybe]]] = QpStatus.OPTIMAL
-            rest = np.flatnonzero(todo & ~ok)
+            rest = (todo & ~ok).nonzero()[0]
             self._relaxed[ids[rest]] = True
             if rest.size:
                 u1, ok1 = relaxed.solutions(answers[1:len(answers) - len(extra)], rest)
@@ -296,7 +296,7 @@ class FleetController:
             ladder(~ok)
         else:
             # the detours join the ladder's call; a robot whose detour fails goes down after
-            d = np.flatnonzero(detour)
+            d = detour.nonzero()[0]
             grad = (barrier.omega_gradient_of(terms) if grad_omega is None else grad_omega)[d]
             self._choose_senses(detector, ids[d], grad)
             tracking = detour_problem(grad, pa[d], detector.sense[ids[d]], close[ids[d]],
@@ -330,7 +330,7 @@ class FleetController:
         w, ok = min_norm_2d_by_row(rows.g0, rows.g1, shifted)
         status = np.where(ok, int(QpStatus.OPTIMAL), int(QpStatus.STOPPED)).astype(np.int8)
         slack = np.zeros(k)
-        rest = np.flatnonzero(~ok)
+        rest = (~ok).nonzero()[0]
         if keep and rest.size:
             fcbf, hard = rows.split(RowKind.FCBF)
             b = fcbf.h[0, rest] - np.einsum('nd,nd->n', lie[rest], nominal[rest])
@@ -343,7 +343,7 @@ class FleetController:
             slack[hit] = row_slack(lie[hit], b[ok1], w[hit])
         u = np.where(ok[:, None], w + nominal, 0.0)
         u[ok] = _within_actuators(u[ok], self._builder.actuators)
-        for i in np.flatnonzero(~ok):
+        for i in (~ok).nonzero()[0]:
             robot = int(ids[i])
             robot_rows = self._builder.build_robot(lie[i], upsilon[i], ra[i], cos_phi[robot],
                                                    sin_phi[robot], self._robot_pairs(robot))
@@ -366,7 +366,7 @@ class FleetController:
             return
         dx, dy, squared, _, src = self._pairs
         starting = robots[started]
-        near = np.flatnonzero(np.isin(src, starting) & (squared <= self._reach**2))
+        near = (np.isin(src, starting) & (squared <= self._reach**2)).nonzero()[0]
         diff = np.stack((dx[near], dy[near]), axis=-1)
         detector.sense[starting] = choose_senses(
             grad[started], detector.sense[starting], self.view.deadlock.outward,
