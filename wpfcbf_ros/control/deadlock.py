@@ -52,7 +52,7 @@ import numpy as np
 from wpfcbf_ros.constants import StallState
 from wpfcbf_ros.control.exact2d import SoftTracking
 from wpfcbf_ros.control.ladder import row_slack
-from wpfcbf_ros.core.barrier import stacked_pair
+from wpfcbf_ros.core.arrays import stacked_pair
 from wpfcbf_ros.params.views import ControllerDeadlock
 
 __all__ = ['INTO_BLOCKER', 'StallDetector', 'activation_reach', 'choose_senses',

@@ -47,7 +47,7 @@ from typing import Dict, NamedTuple, Optional, Sequence, Tuple, Union
 import numpy as np
 
 from wpfcbf_ros.constants import ACTUATOR_MARGIN, IMPLIED_MARGIN
-from wpfcbf_ros.core.barrier import stacked_pair
+from wpfcbf_ros.core.arrays import stacked_pair
 from wpfcbf_ros.params.views import Actuator, Arena, ControllerSafety, Fcbf
 
 __all__ = ['ACTIVE_TOLERANCE', 'FAMILIES', 'PAD', 'TWO_SIDED', 'WALL_NORMALS', 'ActuatorLimits',

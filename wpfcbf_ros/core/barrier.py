@@ -28,10 +28,10 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from wpfcbf_ros.core.angles import wrap_angle
+from wpfcbf_ros.core.arrays import stacked_pair
 from wpfcbf_ros.errors import BarrierDomainError, ParameterError
 
-__all__ = ['BarrierState', 'PointState', 'PolarTerms', 'WeightedPolarBarrier', 'stacked_pair',
-           'virtual_point']
+__all__ = ['BarrierState', 'PointState', 'PolarTerms', 'WeightedPolarBarrier', 'virtual_point']
 
 #: Below this polar radius R_G the barrier is reported undefined (the polar centre).
 POLAR_CENTRE_TOLERANCE = 1e-9
@@ -95,13 +95,6 @@ class PointState(NamedTuple):
 
 
 _UNDEFINED = PointState(False, 0.0, 0.0, 0.0, 0.0)
-
-
-def stacked_pair(x: np.ndarray, y: np.ndarray) -> np.ndarray:
-    """Return ``np.stack((x, y), axis=-1)`` of float arrays of one shape, without its overhead."""
-    out = np.empty((*np.shape(x), 2))
-    out[..., 0], out[..., 1] = x, y
-    return out
 
 
 @dataclass(frozen=True)
