@@ -33,8 +33,9 @@ ros = require('wpfcbf_ros.dds.ros_types')
 runtime = require('wpfcbf_ros.dds.runtime')
 
 from wpfcbf_ros.nodes import ControllerLogic, SimulatorLogic  # noqa: E402
-from wpfcbf_ros.nodes.topics import (CLOCK_TOPIC, EVENTS_TOPIC, FLEET_STATUS_TOPIC,  # noqa: E402
-                                     odom_topic, parameter_topic, RESET_TOPIC, status_topic)
+from wpfcbf_ros.nodes.topics import (CLOCK_TOPIC, cmd_vel_topic, EVENTS_TOPIC,  # noqa: E402
+                                     FLEET_STATUS_TOPIC, odom_topic, parameter_topic,
+                                     RESET_TOPIC, status_topic)
 
 FUZZ = settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 ANY_FLOAT = st.floats(allow_nan=True, allow_infinity=True)
@@ -150,10 +151,14 @@ def test_decoded_samples_never_break_the_controller(samples):
             message = channels.channel(topic).decode(over_the_wire(msg), float(k))
         except ValueError:
             continue
-        handlers[topic](message, float(k))
-        (_, cmd), (_, status) = ctl.timer_callback(float(k))
-        assert math.isfinite(cmd.v) and abs(cmd.v) + 0.055 * abs(cmd.omega) <= 0.2
-        assert status.rejected_inputs == sum(ctl.rejected.values())
+        # the odometry trigger steps on the own odometry; the timer stops a robot without any
+        out = handlers[topic](message, float(k)) + ctl.timer_callback(float(k))
+        commands = [m for t, m in out if t == cmd_vel_topic('r')]
+        statuses = [m for t, m in out if t == status_topic('r')]
+        assert commands and len(statuses) == len(commands)
+        for cmd in commands:
+            assert math.isfinite(cmd.v) and abs(cmd.v) + 0.055 * abs(cmd.omega) <= 0.2
+        assert statuses[-1].rejected_inputs == sum(ctl.rejected.values())
     assert ctl.params['safety.distance'] == 0.2
 
 
