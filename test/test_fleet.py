@@ -16,6 +16,7 @@
 
 import math
 from pathlib import Path
+import warnings
 
 import numpy as np
 import pytest
@@ -66,6 +67,15 @@ def test_wheel_saturation_keeps_the_turn_ratio():
     v, w = f.applied[0]
     assert abs(v) + 0.055 * abs(w) == pytest.approx(0.2)
     assert w / v == pytest.approx(10.0)
+
+
+def test_a_command_beyond_the_float_range_stops_the_robot_without_a_warning():
+    f = fleet([(0.0, 0.0, 0.0)])
+    f.set_command(0, 1.79e308, 1.79e308, 0.0)           # |v| + |w| b / 2 overflows
+    with warnings.catch_warnings():
+        warnings.simplefilter('error')
+        f.step()
+    assert tuple(f.applied[0]) == (0.0, 0.0) and np.isfinite(f.poses).all()
 
 
 def test_command_timeout_stops_the_robot():

@@ -148,7 +148,8 @@ class UnicycleFleet:
         v, w = commands[:, 0], commands[:, 1]
         if actuator.model == 'wheel':
             half = 0.5 * actuator.base_length
-            need = np.abs(v) + half * np.abs(w)
+            with np.errstate(over='ignore'):    # a command beyond the float range: scale 0
+                need = np.abs(v) + half * np.abs(w)
             scale = np.where(need > vmax, vmax / np.maximum(need, 1e-300), 1.0)
             return commands * scale[:, None]
         wmax = actuator.max_angular_speed
