@@ -282,8 +282,7 @@ class ControllerLogic(NodeLogic):
         share one stamp (:attr:`FleetPoseIntake.stamp`), newer than every neighbour's taken so
         far and at most ``odom_timeout`` ahead of ``now``, each neighbour's passes those checks,
         and all are stored in one go (a fleet controller's members take N poses each a step);
-        otherwise pose by pose: one that passes is stored, any other goes through
-        :meth:`take_odometry`, which counts why.
+        otherwise pose by pose (:func:`share_odometry`), each refusal counted with its reason.
         """
         stamps, kept = self._stamps, self._poses
         timeout = self.view.odom_timeout
@@ -297,14 +296,10 @@ class ControllerLogic(NodeLogic):
                 self._newest_neighbour = stamp
         else:
             for other, i in zip(self._fleet_names, self._fleet_positions, strict=True):
-                msg = intake.poses[i]
-                if intake.checked[i] and _stamp_problem(
-                        msg.stamp, stamps.get(other, -math.inf), now, timeout) is None:
-                    stamps[other] = msg.stamp
-                    kept[other] = intake.planar[i]
-                    self._newest_neighbour = max(self._newest_neighbour, msg.stamp)
+                if intake.checked[i]:
+                    share_odometry((self,), other, intake.poses[i], now)
                 else:
-                    self.take_odometry(other, msg, now, intake.checked[i])
+                    self.take_odometry(other, intake.poses[i], now)
         own = self._own_index
         return self.take_odometry(self.robot, intake.poses[own], now, intake.checked[own])
 
@@ -656,8 +651,9 @@ def share_odometry(members: Iterable['ControllerLogic'], source: str, msg: Odome
 
     What each one's :meth:`~ControllerLogic.take_odometry` does with ``checked`` true, in one
     loop: a fleet controller gives every robot's odometry to every other robot, twenty
-    times twenty messages a tick at twenty robots. ``msg`` has no :func:`odometry_problem`,
-    and ``source`` is no member's own robot.
+    times twenty messages a tick at twenty robots (and a controller on ``/fleet/poses`` whose
+    poses are not of one instant takes them one by one so). ``msg`` has no
+    :func:`odometry_problem`, and ``source`` is no member's own robot.
     """
     stamp, pose, problem = msg.stamp, (msg.x, msg.y, msg.phi), _stamp_problem
     for member in members:
